@@ -1,0 +1,3 @@
+from learn_hil.cli import main
+
+main()

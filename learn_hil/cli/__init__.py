@@ -1,0 +1,69 @@
+"""The `learn-hil` command line.
+
+Each area of the tool owns one module here with a `register(app, bench)` function that adds its
+commands (and its `learn-hil bench NAME` entry). Commands only parse and print: they import the
+library lazily inside the command body so `learn-hil --help` never loads torch, cflib or rerun.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import typer
+
+from learn_hil.errors import LearnHilError
+
+# Area modules, in the order their commands appear in --help. A module that is not there yet
+# is skipped so the CLI keeps working while the tool grows.
+AREAS = (
+    "mission", "plan", "sim", "fleet", "fly", "view", "replay", "analyze", "experiment",
+    "policy", "firmware", "train",
+)
+
+
+def build_app() -> typer.Typer:
+    app = typer.Typer(
+        name="learn-hil",
+        help="Ground control and hardware-in-the-loop testbed for Crazyflie swarms flying LEARN.",
+        no_args_is_help=True,
+        pretty_exceptions_enable=False,
+        add_completion=False,
+    )
+    bench = typer.Typer(help="Benchmarks: each prints ratios against a baseline measured in the same run.",
+                        no_args_is_help=True)
+    app.add_typer(bench, name="bench")
+    for area in AREAS:
+        try:
+            module = importlib.import_module(f"learn_hil.cli.{area}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"learn_hil.cli.{area}":
+                continue
+            raise
+        module.register(app, bench)
+    return app
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: user mistakes become one line on stderr and exit code 2."""
+    app = build_app()
+    try:
+        app(args=argv, standalone_mode=False)
+    except LearnHilError as exc:
+        print(f"learn-hil: error: {exc}", file=sys.stderr)
+        sys.exit(exc.exit_code)
+    except KeyboardInterrupt:
+        print("learn-hil: interrupted", file=sys.stderr)
+        sys.exit(130)
+    except SystemExit:
+        raise
+    except Exception as exc:  # click's own usage errors arrive here in non-standalone mode
+        import click
+
+        if isinstance(exc, click.exceptions.Abort):
+            print("learn-hil: aborted", file=sys.stderr)
+            sys.exit(130)
+        if isinstance(exc, click.ClickException):
+            exc.show()
+            sys.exit(2)
+        raise

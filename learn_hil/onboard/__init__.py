@@ -1,0 +1,1 @@
+"""The onboard loop as it runs on a Crazyflie: goal, ToF frames, neighbor table, policy step."""
