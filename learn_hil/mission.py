@@ -4,7 +4,8 @@ A mission says everything needed to fly or simulate one run. Frames: world ENU, 
 is centred on the origin in x and y with the floor at z = 0, so it spans
 [-size_x/2, size_x/2] x [-size_y/2, size_y/2] x [0, size_z].
 
-The dataclasses below are the typed result of `load_mission`. Scenario generators (the
+The dataclasses below are the typed result of `load_mission` (the YAML keys, their checks and
+the JSON Schema live in `learn_hil.mission_load` and `learn_hil.mission_schema`). Scenario generators (the
 simulator's randomized benchmarks) build the same objects in code, so everything downstream
 takes a `Mission` whatever its source.
 """
@@ -12,6 +13,7 @@ takes a `Mission` whatever its source.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 SCHEMA_VERSION = 1
 
@@ -89,6 +91,9 @@ class TrajectorySettings:
     format: str = "poly4d"  # "poly4d" (uncompressed, 132 B/piece) or "compressed"
     hover_before_s: float = 1.0  # hover at the start before all trajectories start together
     hover_after_s: float = 2.0  # hover at the goal before landing
+    min_piece_duration_s: float = 0.3  # shortest piece the time allocation gives
+    max_yaw_rate_radps: float = 1.0  # pieces that turn are at least |yaw change| / this long
+    max_piece_length_m: float = 1.0  # longer segments are split (cruise at speed_mps); 0: never
 
 
 @dataclass(frozen=True)
@@ -141,3 +146,38 @@ class Mission:
     schema_version: int = SCHEMA_VERSION
     source_path: str | None = None  # the file it was loaded from
     source_text: str | None = None  # the YAML text, recorded into every log
+
+
+def load_mission(path: str | Path) -> Mission:
+    """Load and validate a mission file; every problem is a MissionError `file:line: key: problem`."""
+    from learn_hil.mission_load import load_mission_file
+
+    return load_mission_file(path)
+
+
+def load_mission_text(text: str, source: str = "<mission>") -> Mission:
+    """Load and validate mission YAML text; `source` names it in error messages."""
+    from learn_hil.mission_load import parse_mission_text
+
+    return parse_mission_text(text, source)
+
+
+def validate_mission(mission: Mission) -> None:
+    """Geometry and fleet checks for a Mission built in code (scenario generators); MissionError if bad."""
+    from learn_hil.mission_load import check_mission
+
+    check_mission(mission, None)
+
+
+def mission_obstacles(mission: Mission) -> tuple[Cylinder, ...]:
+    """The fixed obstacles plus the generated random field (when the simulator's generator exists)."""
+    from learn_hil.mission_load import all_obstacles
+
+    return all_obstacles(mission.world)
+
+
+def mission_json_schema() -> dict:
+    """JSON Schema (draft 2020-12) of mission files, for editors."""
+    from learn_hil.mission_load import json_schema
+
+    return json_schema()

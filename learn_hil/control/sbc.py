@@ -1,0 +1,253 @@
+"""Safety barrier certificates (Wang, Ames & Egerstedt 2017) as used by LEARN, vectorised.
+
+Each drone i has double-integrator dynamics (its commanded acceleration a_i, world frame,
+without gravity). For a pair with dp = p_i - p_j, d = |dp|, n = dp / d, dv = v_i - v_j and
+A = alpha_i + alpha_j::
+
+    h = sqrt(2 A (d - D)) + n^T dv                                   (paper's h_ij)
+    h_dot = n^T (a_i - a_j) + (|dv|^2 - (n^T dv)^2) / d + A (n^T dv) / sqrt(2 A (d - D))
+
+Forward invariance asks h_dot + gamma h^3 >= 0 (Wang et al.'s class-K function, gamma = 0.2, the
+reference's "aggressiveness"), i.e. -n^T (a_i - a_j) <= c + gamma h^3 with c the velocity terms.
+As in Wang et al. the pair's budget is split by authority: drone i takes
+    -n^T a_i <= alpha_i / A (c + gamma h^3)
+and its neighbor the rest, so each drone solves its own 3-variable QP.
+
+- Quadrotors: the K = 2 nearest within `sensing_range_m`, D = D_s, alpha_j = alpha_max.
+- Obstacles (floor-to-ceiling cylinders): agents with alpha_j = 0 (drone i takes the whole
+  budget), horizontal distance, D = D_s / 2 + r_k; those whose surface is within range.
+- Walls, floor, ceiling: half-spaces with the same h (no curvature term), D = D_s / 2.
+
+QP: minimise |a - a_des|^2 s.t. those rows and the box |a_k| <= alpha_max (OSQP, see `qp.py`).
+When a drone's QP is infeasible it falls back to its last safe acceleration and the event is
+counted (`SafetyFilter.infeasible_count`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from learn_hil.control.qp import BatchOSQP, PerDroneOSQP
+
+N_WALL_ROWS = 6  # -x, +x, -y, +y walls, floor, ceiling
+
+
+@dataclass(frozen=True)
+class SBCConfig:
+    """Reference values (learn-reference-facts.md, SBC)."""
+
+    alpha_max_mps2: float = 2.0  # max acceleration per agent; also the box of the QP
+    safety_distance_m: float = 0.10  # D_s between two drones (2 x robot radius 0.05 m)
+    class_k_gain: float = 0.2  # gamma ("aggressiveness")
+    class_k_power: int = 3  # alpha(h) = gamma h^3 as in Wang et al. 2017
+    neighbor_k: int = 2
+    sensing_range_m: float = 2.0  # neighbors and obstacles further than this are ignored
+    max_obstacles: int = 8  # rows reserved for obstacles (nearest first)
+    wall_margin_m: float | None = None  # None: D_s / 2
+    min_gap_m: float = 1e-4  # d - D is floored here inside the square root's derivative
+
+    @property
+    def wall_distance_m(self) -> float:
+        return self.safety_distance_m / 2.0 if self.wall_margin_m is None else self.wall_margin_m
+
+    @property
+    def n_rows(self) -> int:
+        return self.neighbor_k + self.max_obstacles + N_WALL_ROWS
+
+
+def barrier_rows(
+    normal: np.ndarray,
+    dist_m: np.ndarray,
+    safe_dist_m: np.ndarray | float,
+    alpha_sum: np.ndarray | float,
+    share: np.ndarray | float,
+    dv_mps: np.ndarray,
+    curvature_per_m: np.ndarray | float,
+    config: SBCConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One barrier per (...): returns (G (..., 3), b (...), h (...)) with the row G a_i <= b.
+
+    normal (..., 3) unit vector from the other agent (or surface) to drone i; dist_m (...);
+    dv_mps (..., 3) = v_i - v_other (in the plane of the distance for cylinders);
+    curvature_per_m = 1 / dist for agents, 0 for planes.
+    """
+    s = np.einsum("...i,...i->...", normal, dv_mps)
+    gap = dist_m - safe_dist_m
+    h = np.sqrt(2.0 * alpha_sum * np.maximum(gap, 0.0)) + s
+    root = np.sqrt(2.0 * alpha_sum * np.maximum(gap, config.min_gap_m))
+    c = alpha_sum * s / root + curvature_per_m * (np.einsum("...i,...i->...", dv_mps, dv_mps) - s * s)
+    k = config.class_k_power
+    class_k = config.class_k_gain * np.sign(h) * np.abs(h) ** k
+    return -normal, share * (c + class_k), h
+
+
+def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    norm = np.linalg.norm(v, axis=-1)
+    return v / np.maximum(norm, 1e-9)[..., None], norm
+
+
+def neighbor_rows(
+    pos_m: np.ndarray, vel_mps: np.ndarray, nbr_pos_m: np.ndarray, nbr_vel_mps: np.ndarray,
+    nbr_mask: np.ndarray, config: SBCConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """pos, vel (B, 3); nbr_* (B, K, 3), nbr_mask (B, K) -> G (B, K, 3), b, h, active (B, K)."""
+    normal, dist = _unit(pos_m[:, None, :] - nbr_pos_m)
+    dv = vel_mps[:, None, :] - nbr_vel_mps
+    alpha = config.alpha_max_mps2
+    g, b, h = barrier_rows(normal, dist, config.safety_distance_m, 2 * alpha, 0.5, dv, 1.0 / np.maximum(dist, 1e-9), config)
+    active = nbr_mask & (dist <= config.sensing_range_m)
+    return g, b, h, active
+
+
+def obstacle_rows(
+    pos_m: np.ndarray, vel_mps: np.ndarray, obs_xy_m: np.ndarray, obs_radius_m: np.ndarray,
+    obs_mask: np.ndarray, config: SBCConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """pos, vel (B, 3); obs_xy (B, M, 2), obs_radius (B, M), obs_mask (B, M) -> (B, M, ...) rows.
+
+    Floor-to-ceiling cylinders: horizontal distance, obstacle at rest, alpha_j = 0."""
+    delta = np.zeros(obs_xy_m.shape[:-1] + (3,))
+    delta[..., :2] = pos_m[:, None, :2] - obs_xy_m
+    normal, dist = _unit(delta)
+    dv = np.zeros_like(delta)
+    dv[..., :2] = vel_mps[:, None, :2]
+    safe = config.safety_distance_m / 2.0 + obs_radius_m
+    g, b, h = barrier_rows(normal, dist, safe, config.alpha_max_mps2, 1.0, dv, 1.0 / np.maximum(dist, 1e-9), config)
+    active = obs_mask & (dist - obs_radius_m <= config.sensing_range_m)
+    return g, b, h, active
+
+
+def wall_rows(
+    pos_m: np.ndarray, vel_mps: np.ndarray, room_size_m: np.ndarray, config: SBCConfig
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """pos, vel (B, 3); room_size_m (3,) or (B, 3), room centred in x, y, floor at z = 0.
+
+    -> rows (B, 6, ...) for the walls at -x, +x, -y, +y, the floor and the ceiling."""
+    room = np.broadcast_to(np.asarray(room_size_m, dtype=float), pos_m.shape)
+    lo = np.stack([-room[:, 0] / 2, -room[:, 1] / 2, np.zeros(len(room))], axis=-1)
+    hi = np.stack([room[:, 0] / 2, room[:, 1] / 2, room[:, 2]], axis=-1)
+    eye = np.eye(3)
+    normal = np.concatenate([eye, -eye], axis=0)[[0, 3, 1, 4, 2, 5]]  # into the room
+    dist = np.stack(
+        [pos_m[:, 0] - lo[:, 0], hi[:, 0] - pos_m[:, 0], pos_m[:, 1] - lo[:, 1],
+         hi[:, 1] - pos_m[:, 1], pos_m[:, 2] - lo[:, 2], hi[:, 2] - pos_m[:, 2]],
+        axis=-1,
+    )
+    normal = np.broadcast_to(normal, dist.shape + (3,))
+    dv = np.broadcast_to(vel_mps[:, None, :], normal.shape)
+    g, b, h = barrier_rows(normal, dist, config.wall_distance_m, config.alpha_max_mps2, 1.0, dv, 0.0, config)
+    return g, b, h, np.ones(dist.shape, dtype=bool)
+
+
+def nearest_neighbors(
+    pos_m: np.ndarray, vel_mps: np.ndarray, config: SBCConfig
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Privileged: pos, vel (W, N, 3) -> the K nearest other drones in the same world within
+    range: nbr_pos, nbr_vel (W, N, K, 3), mask (W, N, K)."""
+    n_drones = pos_m.shape[1]
+    k = config.neighbor_k
+    dist = np.linalg.norm(pos_m[:, :, None, :] - pos_m[:, None, :, :], axis=-1)  # (W, N, N)
+    dist[:, np.arange(n_drones), np.arange(n_drones)] = np.inf
+    kk = min(k, max(n_drones - 1, 0))
+    idx = np.argsort(dist, axis=-1)[..., :kk] if kk else np.zeros(dist.shape[:2] + (0,), dtype=int)
+    near = np.take_along_axis(dist, idx, axis=-1)
+    w = np.arange(pos_m.shape[0])[:, None, None]
+    nbr_pos = np.full(pos_m.shape[:2] + (k, 3), 1e3)
+    nbr_vel = np.zeros(pos_m.shape[:2] + (k, 3))
+    mask = np.zeros(pos_m.shape[:2] + (k,), dtype=bool)
+    nbr_pos[..., :kk, :] = pos_m[w, idx]
+    nbr_vel[..., :kk, :] = vel_mps[w, idx]
+    mask[..., :kk] = near <= config.sensing_range_m
+    return nbr_pos, nbr_vel, mask
+
+
+def nearest_obstacles(
+    pos_m: np.ndarray, obs_xy_m: np.ndarray, obs_radius_m: np.ndarray, obs_mask: np.ndarray,
+    config: SBCConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """pos (W, N, 3); obstacles of each world obs_xy (W, M, 2), radius (W, M), mask (W, M) ->
+    the `max_obstacles` nearest (by surface distance) per drone: xy (W, N, Mo, 2), r, mask."""
+    w_count, n_drones = pos_m.shape[:2]
+    mo = config.max_obstacles
+    out_xy = np.full((w_count, n_drones, mo, 2), 1e3)
+    out_r = np.zeros((w_count, n_drones, mo))
+    out_mask = np.zeros((w_count, n_drones, mo), dtype=bool)
+    m = obs_xy_m.shape[1] if obs_xy_m.ndim == 3 else 0
+    if m == 0:
+        return out_xy, out_r, out_mask
+    surface = np.linalg.norm(pos_m[:, :, None, :2] - obs_xy_m[:, None, :, :], axis=-1) - obs_radius_m[:, None, :]
+    surface = np.where(obs_mask[:, None, :], surface, np.inf)
+    take = min(mo, m)
+    idx = np.argsort(surface, axis=-1)[..., :take]
+    w = np.arange(w_count)[:, None, None]
+    out_xy[..., :take, :] = obs_xy_m[w, idx]
+    out_r[..., :take] = obs_radius_m[w, idx]
+    out_mask[..., :take] = np.take_along_axis(surface, idx, axis=-1) <= config.sensing_range_m
+    return out_xy, out_r, out_mask
+
+
+def all_rows(
+    pos_m: np.ndarray, vel_mps: np.ndarray, nbr_pos_m: np.ndarray, nbr_vel_mps: np.ndarray,
+    nbr_mask: np.ndarray, obs_xy_m: np.ndarray, obs_radius_m: np.ndarray, obs_mask: np.ndarray,
+    room_size_m: np.ndarray, config: SBCConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Flat problems (B leading): G (B, m, 3), b (B, m), h (B, m), active (B, m), m = config.n_rows."""
+    parts = [
+        neighbor_rows(pos_m, vel_mps, nbr_pos_m, nbr_vel_mps, nbr_mask, config),
+        obstacle_rows(pos_m, vel_mps, obs_xy_m, obs_radius_m, obs_mask, config),
+        wall_rows(pos_m, vel_mps, room_size_m, config),
+    ]
+    return tuple(np.concatenate([p[i] for p in parts], axis=1) for i in range(4))  # type: ignore[return-value]
+
+
+class SafetyFilter:
+    """The SBC QP for B drones with the last-safe fallback and infeasibility counters.
+
+    solver "osqp-batch" (default: one block-diagonal OSQP problem) or "osqp" (one OSQP object per
+    drone); `screen` lets drones whose box-clipped a_des already meets every row skip OSQP (that
+    point is the QP's exact optimum)."""
+
+    def __init__(
+        self, n_drones: int, config: SBCConfig | None = None, *, solver: str = "osqp-batch", screen: bool = True
+    ) -> None:
+        self.config = config or SBCConfig()
+        self.n_drones = n_drones
+        solvers = {"osqp-batch": BatchOSQP, "osqp": PerDroneOSQP}
+        if solver not in solvers:
+            raise ValueError(f"SBC solver {solver!r}: expected one of {sorted(solvers)}")
+        self.solver_name = solver
+        self._qp = solvers[solver](n_drones, self.config.n_rows, self.config.alpha_max_mps2, screen=screen)
+        self.reset()
+
+    def reset(self) -> None:
+        self.last_safe = np.zeros((self.n_drones, 3))
+        self.infeasible_count = 0  # drone-steps whose QP had no solution
+        self.infeasible_per_drone = np.zeros(self.n_drones, dtype=np.int64)
+        self.last_feasible = np.ones(self.n_drones, dtype=bool)
+        self.min_h = np.full(self.n_drones, np.inf)  # smallest active barrier value seen
+        self.steps = 0
+
+    def filter(
+        self, a_des: np.ndarray, g: np.ndarray, b: np.ndarray, h: np.ndarray, active: np.ndarray
+    ) -> np.ndarray:
+        """a_des (B, 3), rows (B, m, ...) -> safe acceleration (B, 3)."""
+        a, feasible = self._qp.solve(a_des, g, b, active)
+        a = np.where(feasible[:, None], a, self.last_safe)
+        self.last_safe = a.copy()
+        self.last_feasible = feasible
+        bad = ~feasible
+        self.infeasible_count += int(bad.sum())
+        self.infeasible_per_drone += bad
+        self.min_h = np.minimum(self.min_h, np.min(np.where(active, h, np.inf), axis=1))
+        self.steps += 1
+        return a
+
+    def report(self) -> dict[str, object]:
+        return {
+            "solver": self.solver_name,
+            "steps": self.steps,
+            "infeasible_count": self.infeasible_count,
+            "infeasible_per_drone": self.infeasible_per_drone.tolist(),
+        }

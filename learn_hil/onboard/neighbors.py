@@ -1,0 +1,120 @@
+"""The onboard neighbor table and the neighbor observation (vectorised; the C core mirrors it).
+
+Each drone keeps a table of the neighbors it has heard over P2P: per entry the sender id, the
+broadcast position and velocity (world frame, from the sender's estimator) and the receive time.
+This module holds B independent tables (B = receivers, flattened) with S slots each.
+
+Rules (identical in `firmware_app/src/learn_core.c`):
+
+1. Receive: a packet from id j overwrites j's entry (position, velocity, heard time = now).
+   A drone never stores itself. In the simulator slot s is the s-th drone of the world
+   (dense, S = fleet size); the C core uses a fixed array of slots found by id (a new id takes
+   a free slot, else the slot heard longest ago) - the selection below does not depend on where
+   an entry sits, only on its id.
+2. Ageing: an entry is valid while now - heard <= NEIGHBOR_TIMEOUT_S (0.5 s); older entries are
+   dropped at the next control step (`expire`).
+3. The table "changed" at a control step when a packet arrived or an entry was dropped. Only then
+   is the neighbor observation rebuilt (the neighbor encoder runs asynchronously), and it uses the
+   drone's own estimate (p, v) *at that control step*; between changes the last observation is
+   held unchanged.
+4. Selection: the K = 2 valid entries with the smallest |dp| = |p_neighbor - p_self| (float,
+   unclipped, Euclidean in 3-D), nearest first; ties in |dp| go to the lower id.
+5. Features per selected neighbor: dp (3), dv = v_neighbor - v_self (3); each dp component is
+   clipped to +-NEIGHBOR_POS_CLIP_M (8 m), each dv component to +-NEIGHBOR_VEL_CLIP_MPS (4 m/s).
+6. Missing (fewer than K valid): dp = NEIGHBOR_PLACEHOLDER_DP_M (5, 5, 5), dv = 0, filling the
+   slots after the real neighbors. `ablate` (param learn.ablateNbr) feeds placeholders only.
+7. Output is float32, layout [dp0, dv0, dp1, dv1] (12).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from learn_hil.onboard import layout
+
+K = layout.NEIGHBOR_K
+_PLACEHOLDER = np.array(layout.NEIGHBOR_PLACEHOLDER_DP_M + (0.0, 0.0, 0.0))
+
+
+def neighbor_observation(self_pos: np.ndarray, self_vel: np.ndarray, nbr_pos: np.ndarray,
+                         nbr_vel: np.ndarray, valid: np.ndarray, nbr_id: np.ndarray,
+                         *, ablate: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Select the K nearest valid entries (rules 4-7).
+
+    self_pos, self_vel (B, 3); nbr_pos, nbr_vel (B, S, 3); valid (B, S) bool; nbr_id (B, S) or (S,)
+    integer ids (tie-break). Returns (obs (B, 12) float32, count (B,) int of real neighbors used).
+    """
+    b, s = valid.shape
+    out = np.broadcast_to(np.tile(_PLACEHOLDER, K), (b, 6 * K)).copy()
+    if ablate or s == 0:
+        return out.astype(np.float32), np.zeros(b, dtype=int)
+    dp = nbr_pos - self_pos[:, None, :]
+    dist = np.sqrt(np.einsum("bsi,bsi->bs", dp, dp))
+    dist = np.where(valid, dist, np.inf)
+    ids = np.broadcast_to(nbr_id, (b, s))
+    if s <= 1 or np.all(np.diff(ids, axis=-1) > 0):  # slots sorted by id: argmin ties -> lower id
+        first = np.argmin(dist, axis=1)
+        if s > 1 and K > 1:
+            d2 = dist.copy()
+            d2[np.arange(b), first] = np.inf
+            order = np.stack([first, np.argmin(d2, axis=1)], axis=1)
+        else:
+            order = first[:, None]
+    else:
+        order = np.lexsort((ids, dist), axis=-1)[:, :K]  # nearest first, ties -> lower id
+    kk = order.shape[1]
+    rows = np.arange(b)[:, None]
+    sel_valid = valid[rows, order]  # (B, kk)
+    sel_dp = np.clip(dp[rows, order], -layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_POS_CLIP_M)
+    sel_dv = np.clip(nbr_vel[rows, order] - self_vel[:, None, :], -layout.NEIGHBOR_VEL_CLIP_MPS,
+                     layout.NEIGHBOR_VEL_CLIP_MPS)
+    feat = np.concatenate([sel_dp, sel_dv], axis=-1)  # (B, kk, 6)
+    placeholder = np.broadcast_to(_PLACEHOLDER, feat.shape)
+    feat = np.where(sel_valid[:, :, None], feat, placeholder)
+    out[:, : 6 * kk] = feat.reshape(b, 6 * kk)
+    return out.astype(np.float32), sel_valid.sum(axis=1)
+
+
+class NeighborTable:
+    """B neighbor tables of S slots (rules 1-3), arrays float64.
+
+    pos, vel (B, S, 3); heard_s (B, S) receive time; valid (B, S) bool; ids (S,) or (B, S).
+    """
+
+    def __init__(self, n_tables: int, ids: np.ndarray, timeout_s: float = layout.NEIGHBOR_TIMEOUT_S):
+        ids = np.asarray(ids)
+        s = ids.shape[-1]
+        self.ids = ids
+        self.timeout_s = float(timeout_s)
+        self.pos = np.zeros((n_tables, s, 3))
+        self.vel = np.zeros((n_tables, s, 3))
+        self.heard_s = np.full((n_tables, s), -np.inf)
+        self.valid = np.zeros((n_tables, s), dtype=bool)
+
+    def receive(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, now_s: float) -> np.ndarray:
+        """Store packets: mask (B, S) which slots heard a packet now, pos/vel (B, S, 3) their contents.
+
+        Returns (B,) bool: the table changed.
+        """
+        m3 = mask[:, :, None]
+        np.copyto(self.pos, pos, where=m3)
+        np.copyto(self.vel, vel, where=m3)
+        self.heard_s[mask] = now_s
+        self.valid |= mask
+        return mask.any(axis=1)
+
+    def expire(self, now_s: float) -> np.ndarray:
+        """Drop entries older than the timeout; returns (B,) bool: an entry was dropped."""
+        stale = self.valid & (now_s - self.heard_s > self.timeout_s + 1e-9)
+        self.valid &= ~stale
+        return stale.any(axis=1)
+
+    def age_s(self, now_s: float) -> np.ndarray:
+        """(B, S) age of each entry (inf where never heard)."""
+        return now_s - self.heard_s
+
+    def observation(self, self_pos: np.ndarray, self_vel: np.ndarray, *, ablate: bool = False
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """(B, 12) float32 observation and (B,) neighbor count (rules 4-7)."""
+        return neighbor_observation(self_pos, self_vel, self.pos, self.vel, self.valid, self.ids,
+                                    ablate=ablate)

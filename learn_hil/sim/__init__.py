@@ -1,0 +1,7 @@
+"""The multi-quadrotor simulator (numpy, vectorised over worlds x drones)."""
+
+from learn_hil.sim.params import CF21, MIXER, MIXER_INV, QuadParams, hover_thrust_normalized
+from learn_hil.sim.radio import RadioConfig
+from learn_hil.sim.simulator import Simulator
+
+__all__ = ["CF21", "MIXER", "MIXER_INV", "QuadParams", "RadioConfig", "Simulator", "hover_thrust_normalized"]

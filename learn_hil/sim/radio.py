@@ -1,0 +1,96 @@
+"""P2P radio: each drone broadcasts its estimated (p, v); receivers fill their neighbor tables.
+
+Vectorised over (W worlds, N drones). Drone i broadcasts at `rate_hz` with its own phase (drawn
+once, uniform over one period); broadcasts happen at control steps (the first control step at or
+after the due time). A broadcast is delivered `latency_s` later (at the first control step at or
+after send time + latency; latency 0 = the same step) to every other drone of its world,
+independently lost with probability `loss` per receiver. Delivery updates the receivers'
+`learn_hil.onboard.neighbors.NeighborTable`; the neighbor observation is rebuilt only for drones
+whose table changed (rule 3 there).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from learn_hil.errors import SimulationError
+from learn_hil.onboard import layout
+from learn_hil.onboard.neighbors import NeighborTable, neighbor_observation
+
+
+@dataclass(frozen=True)
+class RadioConfig:
+    rate_hz: float = layout.NEIGHBOR_BROADCAST_HZ  # own-state broadcast rate per drone
+    latency_s: float = 0.0  # delivery delay
+    loss: float = 0.0  # probability that one receiver misses one broadcast
+    ablate_neighbors: bool = False  # feed the placeholder only (learn.ablateNbr)
+
+    def __post_init__(self) -> None:
+        if not self.rate_hz > 0:
+            raise SimulationError(f"radio rate_hz must be > 0, got {self.rate_hz}")
+        if self.latency_s < 0:
+            raise SimulationError(f"radio latency_s must be >= 0, got {self.latency_s}")
+        if not 0.0 <= self.loss <= 1.0:
+            raise SimulationError(f"radio loss must be in [0, 1], got {self.loss}")
+
+
+class Radio:
+    """Broadcast scheduler, in-flight packets and the neighbor tables of W x N drones."""
+
+    def __init__(self, n_worlds: int, n_drones: int, ids: np.ndarray, config: RadioConfig,
+                 rng: np.random.Generator):
+        self.w, self.n = n_worlds, n_drones
+        self.config = config
+        self.period_s = 1.0 / config.rate_hz
+        self.rng = rng
+        self.next_send_s = rng.uniform(0.0, self.period_s, size=(n_worlds, n_drones))
+        ids = np.asarray(ids).reshape(n_worlds, n_drones)
+        self.table = NeighborTable(n_worlds * n_drones, np.repeat(ids, n_drones, axis=0))
+        self._not_self = ~np.eye(n_drones, dtype=bool)[None]  # (1, N_recv, N_send)
+        self._in_flight: deque[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = deque()
+        self.obs = np.zeros((n_worlds, n_drones, layout.NEIGHBOR_DIM), dtype=np.float32)
+        self.obs[:] = self.table.observation(np.zeros((n_worlds * n_drones, 3)),
+                                             np.zeros((n_worlds * n_drones, 3)),
+                                             ablate=True)[0].reshape(n_worlds, n_drones, -1)
+        self.count = np.zeros((n_worlds, n_drones), dtype=int)
+        self.sent_total = 0
+        self.delivered_total = 0
+
+    def update(self, now_s: float, est_pos: np.ndarray, est_vel: np.ndarray) -> np.ndarray:
+        """One control step at `now_s` with the drones' estimates (W, N, 3); returns new (W, N)."""
+        eps = 1e-9
+        due = self.next_send_s <= now_s + eps
+        if due.any():
+            late = now_s + eps - self.next_send_s[due]
+            self.next_send_s[due] += self.period_s * (np.floor(late / self.period_s) + 1.0)
+            self._in_flight.append((now_s + self.config.latency_s, est_pos.copy(), est_vel.copy(), due))
+            self.sent_total += int(due.sum())
+        changed = np.zeros(self.w * self.n, dtype=bool)
+        while self._in_flight and self._in_flight[0][0] <= now_s + eps:
+            _, pos, vel, sent = self._in_flight.popleft()
+            heard = sent[:, None, :] & self._not_self  # (W, recv, send)
+            if self.config.loss > 0:
+                heard &= self.rng.random(heard.shape) >= self.config.loss
+            self.delivered_total += int(heard.sum())
+            shape = (self.w, self.n, self.n, 3)
+            changed |= self.table.receive(
+                heard.reshape(self.w * self.n, self.n),
+                np.broadcast_to(pos[:, None], shape).reshape(-1, self.n, 3),
+                np.broadcast_to(vel[:, None], shape).reshape(-1, self.n, 3), now_s)
+        changed |= self.table.expire(now_s)
+        if changed.any():
+            idx = np.flatnonzero(changed)
+            sub_obs, sub_count = _observe_rows(self.table, idx, est_pos.reshape(-1, 3)[idx],
+                                               est_vel.reshape(-1, 3)[idx], self.config.ablate_neighbors)
+            self.obs.reshape(-1, layout.NEIGHBOR_DIM)[idx] = sub_obs
+            self.count.reshape(-1)[idx] = sub_count
+        return changed.reshape(self.w, self.n)
+
+
+def _observe_rows(table: NeighborTable, idx: np.ndarray, pos: np.ndarray, vel: np.ndarray,
+                  ablate: bool) -> tuple[np.ndarray, np.ndarray]:
+    return neighbor_observation(pos, vel, table.pos[idx], table.vel[idx], table.valid[idx],
+                                table.ids[idx], ablate=ablate)

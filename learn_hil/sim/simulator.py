@@ -1,0 +1,261 @@
+"""The multi-quadrotor simulator: W independent worlds x N drones, numpy, seeded.
+
+One `step(thrust_normalized)` is one control step: the four normalised rotor commands (W, N, 4)
+are held for `control_every` physics steps of `dt_s`; then collisions are resolved, and the
+sensors the drone sees are updated at the new time: noisy state estimate, goal (min-snap at t),
+ToF frames (15 Hz, per-drone phase, held between frames) and the radio/neighbor tables.
+
+Time t_s = 0 is the start of every trajectory (the first point: start x, y at take-off height);
+each drone starts there hovering, level, at its start yaw, motors at hover thrust (there is no
+take-off phase in simulation). After the trajectory ends the goal holds its final point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from learn_hil.errors import SimulationError
+from learn_hil.mission import Mission
+from learn_hil.onboard import layout
+from learn_hil.sim import tof as tof_mod
+from learn_hil.sim.collisions import Collisions
+from learn_hil.sim.dynamics import Dynamics, RigidBodyState, rotation_to_quat_xyzw, yaw_of
+from learn_hil.sim.params import CF21, TOF_NOISE_M, QuadParams
+from learn_hil.sim.radio import Radio, RadioConfig
+from learn_hil.sim.world import obstacle_arrays
+
+
+class Simulator:
+    """Vectorised simulator; see the module docstring and TEAM.md for the attribute contract.
+
+    Attributes (numpy float64 unless stated): t_s; pos, vel (W, N, 3) world; rot (W, N, 3, 3)
+    body -> world; omega (W, N, 3) body; thrust_actual (W, N, 4) N; goal (W, N, 13);
+    tof_mm (W, N, 32) int16; tof_new (W, N) bool; neighbor_obs (W, N, 12) float32;
+    neighbor_new (W, N) bool; obstacles dict of xy (W, O, 2), r (W, O), mask (W, O);
+    room_size_m (W, 3); qq_collisions, qo_collisions (W, N) int; collided (W, N) bool.
+    """
+
+    def __init__(self, missions: list[Mission] | Mission, *, seed: int = 0, dt_s: float = layout.SIM_DT_S,
+                 control_every: int = 2, radio: RadioConfig | None = None, noise: bool = True,
+                 tof: bool = True, collisions: bool = True, params: QuadParams = CF21,
+                 trajectories: list[dict] | None = None):
+        from learn_hil.trajectory import TrajectoryBatch, plan_mission
+
+        self.missions = [missions] if isinstance(missions, Mission) else list(missions)
+        if not self.missions:
+            raise SimulationError("Simulator needs at least one mission")
+        counts = {len(m.fleet) for m in self.missions}
+        if len(counts) != 1:
+            raise SimulationError(f"all worlds must have the same drone count, got {sorted(counts)}")
+        if control_every < 1:
+            raise SimulationError(f"control_every must be >= 1, got {control_every}")
+        self.n_worlds, self.n_drones = len(self.missions), counts.pop()
+        if self.n_drones == 0:
+            raise SimulationError(f"mission {self.missions[0].name!r} has no drones")
+        self.params = params
+        self.dt_s = float(dt_s)
+        self.control_every = int(control_every)
+        self.control_dt_s = self.dt_s * self.control_every
+        self.noise = bool(noise)
+        self.tof_enabled = bool(tof)
+        self.collisions_enabled = bool(collisions)
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+        w, n = self.n_worlds, self.n_drones
+        self.drone_ids = np.array([[d.id for d in m.fleet] for m in self.missions])
+        # trajectories, flattened world-major
+        if trajectories is None:
+            trajectories = [plan_mission(m) for m in self.missions]
+        self.trajectories = trajectories
+        trajs = [trajectories[k][d.id] for k, m in enumerate(self.missions) for d in m.fleet]
+        self.trajectory_batch = TrajectoryBatch.stack(trajs)
+        self.trajectory_duration_s = float(np.max(self.trajectory_batch.total_s))
+        self._goals = GoalCache(self.trajectory_batch, self.dt_s * self.control_every)
+        # world
+        self.room_size_m = np.array([m.world.room_size_m for m in self.missions], dtype=float)
+        xy, r, mask = obstacle_arrays(self.missions)
+        self.obstacles = {"xy": xy, "r": r, "mask": mask}
+        self._tof_obs = (np.repeat(xy, n, axis=0), np.repeat(r, n, axis=0), np.repeat(mask, n, axis=0))
+        self._half_room_flat = np.repeat(self.room_size_m[:, :2] / 2, n, axis=0)
+        # state
+        self.t_s = 0.0
+        self.control_step_count = 0
+        goal0 = self.trajectory_batch.goal(np.zeros(w * n))
+        self.state = RigidBodyState.hovering(goal0[:, 0:3], goal0[:, 12], params)
+        self.dynamics = Dynamics(params, self.dt_s)
+        self.contacts = Collisions(w, n, xy, r, mask, self.room_size_m, params)
+        if radio is None:
+            rs = self.missions[0].radio
+            radio = RadioConfig(rate_hz=rs.neighbor_rate_hz, latency_s=rs.latency_s, loss=rs.loss)
+        self.radio_config = radio
+        self.radio = Radio(w, n, self.drone_ids, radio, self.rng)
+        self.tof_period_s = 1.0 / layout.TOF_RATE_HZ
+        self._tof_next_s = self.rng.uniform(0.0, self.tof_period_s, size=w * n)
+        self._tof_next_s[:] = 0.0 if not self.tof_enabled else self._tof_next_s
+        self.tof_mm = np.full((w, n, layout.TOF_DIM), int(layout.TOF_MAX_RANGE_M * 1000), dtype=np.int16)
+        self.tof_new = np.zeros((w, n), dtype=bool)
+        self.last_command = np.full((w, n, 4), params.weight_n / (4 * params.max_rotor_thrust_n))
+        self._update_sensors(first=True)
+
+    # --- state views -----------------------------------------------------------------------
+    @property
+    def pos(self) -> np.ndarray:
+        return self.state.pos.reshape(self.n_worlds, self.n_drones, 3)
+
+    @property
+    def vel(self) -> np.ndarray:
+        return self.state.vel.reshape(self.n_worlds, self.n_drones, 3)
+
+    @property
+    def rot(self) -> np.ndarray:
+        return self.state.rot.reshape(self.n_worlds, self.n_drones, 3, 3)
+
+    @property
+    def omega(self) -> np.ndarray:
+        return self.state.omega.reshape(self.n_worlds, self.n_drones, 3)
+
+    @property
+    def thrust_actual(self) -> np.ndarray:
+        return self.state.thrust_n.reshape(self.n_worlds, self.n_drones, 4)
+
+    @property
+    def qq_collisions(self) -> np.ndarray:
+        return self.contacts.qq_collisions
+
+    @property
+    def qo_collisions(self) -> np.ndarray:
+        return self.contacts.qo_collisions
+
+    @property
+    def collided(self) -> np.ndarray:
+        return self.contacts.collided
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.n_worlds, self.n_drones
+
+    # --- stepping --------------------------------------------------------------------------
+    def step(self, thrust_normalized: np.ndarray) -> None:
+        """Advance one control step with rotor commands (W, N, 4) in [0, 1] (clipped)."""
+        cmd = np.asarray(thrust_normalized, dtype=float)
+        if cmd.shape != (self.n_worlds, self.n_drones, 4):
+            raise SimulationError(f"thrust_normalized must have shape {(self.n_worlds, self.n_drones, 4)}, "
+                                  f"got {cmd.shape}")
+        if not np.all(np.isfinite(cmd)):
+            raise SimulationError("thrust_normalized contains NaN or inf")
+        cmd = np.clip(cmd, 0.0, 1.0)
+        self.last_command = cmd
+        sqrt_cmd = np.sqrt(cmd).reshape(-1, 4)
+        rng = self.rng if self.noise else None
+        for _ in range(self.control_every):
+            self.dynamics.integrate(self.state, sqrt_cmd, rng)
+        self.control_step_count += 1
+        self.t_s = self.control_step_count * self.control_dt_s
+        if self.collisions_enabled:
+            self.contacts.apply(self.state, self.rng, self.control_dt_s)
+        self._update_sensors()
+
+    def _update_sensors(self, first: bool = False) -> None:
+        w, n = self.n_worlds, self.n_drones
+        p = self.params
+        est = np.empty((w * n, layout.STATE_DIM))
+        est[:, 0:3] = self.state.pos
+        est[:, 3:6] = self.state.vel
+        est[:, 6:10] = rotation_to_quat_xyzw(self.state.rot)
+        est[:, 10:13] = self.state.omega
+        if self.noise:
+            z = self.rng.standard_normal((w * n, 9))
+            est[:, 0:3] += p.pos_noise_m * z[:, 0:3]
+            est[:, 3:6] += p.vel_noise_mps * z[:, 3:6]
+            est[:, 10:13] += p.gyro_noise_radps * z[:, 6:9]
+        self._estimate = est.reshape(w, n, layout.STATE_DIM)
+        self.goal = self._goals.at(self.control_step_count).reshape(w, n, layout.GOAL_DIM)
+        if self.tof_enabled:
+            self._update_tof(first)
+        self.neighbor_new = self.radio.update(self.t_s, self._estimate[..., 0:3], self._estimate[..., 3:6])
+        if first:
+            self.neighbor_new[:] = True
+
+    def _update_tof(self, first: bool) -> None:
+        due = self._tof_next_s <= self.t_s + 1e-9
+        if first:
+            due[:] = True
+        self.tof_new = due.reshape(self.n_worlds, self.n_drones)
+        if not due.any():
+            return
+        idx = np.flatnonzero(due)
+        if not first:
+            late = self.t_s + 1e-9 - self._tof_next_s[idx]
+            self._tof_next_s[idx] += self.tof_period_s * (np.floor(late / self.tof_period_s) + 1.0)
+        self.tof_mm.reshape(-1, layout.TOF_DIM)[idx] = self.cast_tof(idx)
+
+    def cast_tof(self, idx: np.ndarray) -> np.ndarray:
+        """A fresh ToF frame (int16 mm, (len(idx), 32)) for flat drone indices `idx`."""
+        ranges = tof_mod.cast_rays(self.state.pos[idx, :2], yaw_of(self.state.rot[idx]),
+                                   self._tof_obs[0][idx], self._tof_obs[1][idx], self._tof_obs[2][idx],
+                                   self._half_room_flat[idx])
+        if self.noise:
+            ranges = ranges + TOF_NOISE_M * self.rng.standard_normal(ranges.shape)
+        return tof_mod.quantize_mm(ranges)
+
+    # --- what the drones see ---------------------------------------------------------------
+    def estimate(self) -> np.ndarray:
+        """(W, N, 13) noisy estimator state per layout: p, v, quaternion xyzw, omega (this control step)."""
+        return self._estimate
+
+    @property
+    def neighbor_obs(self) -> np.ndarray:
+        return self.radio.obs
+
+    @property
+    def neighbor_count(self) -> np.ndarray:
+        return self.radio.count
+
+    def tof_m(self) -> np.ndarray:
+        """(W, N, 32) float32 ToF ranges in metres (the observation's block)."""
+        return tof_mod.mm_to_m(self.tof_mm)
+
+    def observe(self) -> dict[str, np.ndarray | float]:
+        """What the drones see at this control step.
+
+        estimate (W, N, 13), goal (W, N, 13), tof_mm (W, N, 32) int16, tof_m (W, N, 32) float32,
+        tof_new (W, N) bool, neighbor_obs (W, N, 12) float32, neighbor_new (W, N) bool, t_s float.
+        """
+        return {
+            "estimate": self._estimate, "goal": self.goal, "tof_mm": self.tof_mm, "tof_m": self.tof_m(),
+            "tof_new": self.tof_new, "neighbor_obs": self.neighbor_obs, "neighbor_new": self.neighbor_new,
+            "t_s": self.t_s,
+        }
+
+
+class GoalCache:
+    """Goals of every trajectory at control steps k (t = k * control_dt), evaluated in chunks.
+
+    One `TrajectoryBatch.goal` call for `chunk` steps at once (the batch tiled in time) instead of
+    one call per control step; after every trajectory ended the final goal is returned.
+    """
+
+    def __init__(self, batch, control_dt_s: float, chunk: int = 25):
+        from learn_hil.trajectory import TrajectoryBatch
+
+        self.batch = batch
+        self.control_dt_s = control_dt_s
+        self.chunk = chunk
+        m = len(batch.total_s)
+        self.m = m
+        self.tiled = TrajectoryBatch(np.tile(batch.dcoeffs, (chunk, 1, 1, 1, 1)), np.tile(batch.starts_s, (chunk, 1)),
+                                     np.tile(batch.total_s, chunk), np.tile(batch.n_pieces, chunk))
+        self.end_step = int(np.ceil(np.max(batch.total_s) / control_dt_s)) + 1
+        self.final = batch.goal(batch.total_s.copy())
+        self._first = -1
+        self._block = None
+
+    def at(self, k: int) -> np.ndarray:
+        """(M, 13) goals at control step k."""
+        if k >= self.end_step:
+            return self.final
+        if self._block is None or not self._first <= k < self._first + self.chunk:
+            self._first = k
+            t = (k + np.arange(self.chunk)) * self.control_dt_s
+            self._block = self.tiled.goal(np.repeat(t, self.m)).reshape(self.chunk, self.m, -1)
+        return self._block[k - self._first]

@@ -1,0 +1,380 @@
+"""One virtual Crazyflie: protocol dispatch (protocol thread) and onboard state (world thread).
+
+The protocol thread calls `handle(datagram)`; what the drone sends goes into two outboxes,
+`replies` (high priority) and `log_out` (yields to replies), drained by the server. The world
+thread calls `begin_step` (apply queued HL commands, evaluate the setpoint -> goal) and
+`end_step` (write the log snapshot from what the policy consumed, schedule due log blocks).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import random
+import struct
+import time
+from collections import deque
+from collections.abc import Callable
+
+import numpy as np
+
+from learn_hil import wire
+from learn_hil.vcf import crtp
+from learn_hil.vcf.faults import BatteryModel, FaultState
+from learn_hil.vcf.hlcommander import HighLevelCommander
+from learn_hil.vcf.logging import LogBlocks
+from learn_hil.vcf.logvars import LOG_ENTRIES, LOG_INDEX, N_LOG_VARS, group_slice
+from learn_hil.vcf.memory import MemoryBank
+from learn_hil.vcf.params import ParamSpec, ParamTable
+from learn_hil.vcf.poly import goal_from_derivatives
+from learn_hil.vcf.supervisor import Supervisor
+from learn_hil.vcf.toc import Toc
+
+log = logging.getLogger(__name__)
+
+PROTOCOL_VERSION = 12
+FIRMWARE_VERSION = "2026.08 learn-hil-vcf"
+DEVICE_TYPE = "CF21"
+MAGIC = b"Bitcraze Crazyflie".ljust(30, b"\0")
+LINK_TIMEOUT_S = 1.0  # RADIO_ACTIVITY_TIMEOUT_MS: log blocks are dropped after this
+SETPOINT_SHUTDOWN_S = 2.0  # low-level setpoint watchdog: motors off, back to the HL commander
+LOW_VOLTAGE_V = 3.2
+_RESERVED_LOG_VARS = {"learnInfo.hash"}
+
+
+def param_specs(policy_hash: int, controller: int, index: int) -> list[ParamSpec]:
+    defaults = {"learn.enable": 1, "learn.thrustOff": 0.0, "learn.ablateNbr": 0, "learn.ctrlHz": 100,
+                "learn.nbrHz": 50, "learn.tofAlpha": 1.0, "learn.staleMs": 500, "learn.hash": policy_hash}
+    specs = [ParamSpec(name, ctype, defaults.get(name, 0), read_only=(name == "learn.hash"))
+             for name, ctype in wire.APP_PARAMS.items()]
+    specs += [
+        ParamSpec("stabilizer.controller", "uint8_t", controller),
+        ParamSpec("stabilizer.estimator", "uint8_t", 2),
+        ParamSpec("stabilizer.stop", "uint8_t", 0),
+        ParamSpec("commander.enHighLevel", "uint8_t", 1),
+        ParamSpec("kalman.resetEstimation", "uint8_t", 0),
+        ParamSpec("pm.lowVoltage", "float", LOW_VOLTAGE_V),
+        ParamSpec("vcf.index", "uint8_t", index, read_only=True),
+        ParamSpec("vcf.latencyMs", "uint16_t", 0),
+        ParamSpec("vcf.logLoss", "float", 0.0),
+        ParamSpec("vcf.vbatDrop", "float", 0.0),
+    ]
+    return specs
+
+
+class VirtualDrone:
+    def __init__(self, index: int, drone_id: int, name: str, *, policy_hash: int = 0,
+                 controller: int = wire.CONTROLLER_PID, seed: int = 0,
+                 notify: Callable[[], None] | None = None):
+        self.index, self.id, self.name = index, drone_id, name
+        self.params = ParamTable(crtp.PARAM, param_specs(policy_hash, controller, index))
+        self.params.on_write = self._param_written
+        self.log_toc = Toc(crtp.LOG, LOG_ENTRIES, log_limits=(16, 128))
+        self.blocks = LogBlocks(N_LOG_VARS)
+        self.memory = MemoryBank()
+        self.hlc = HighLevelCommander(name)
+        self.supervisor = Supervisor()
+        self.faults = FaultState()
+        self.battery = BatteryModel()
+        self.snapshot = np.zeros(N_LOG_VARS)
+        self.snapshot[LOG_INDEX["learnInfo.hash"]] = policy_hash
+        self.pending_hl: deque[bytes] = deque()
+        self.replies: deque[tuple[float, bytes]] = deque()
+        self.log_out: deque[tuple[float, bytes]] = deque()
+        self.notify = notify or (lambda: None)
+        self.rng = random.Random(seed)
+        self.last_rx_s = -math.inf
+        self.rx_packets = 0
+        self.log_sent = 0
+        self.log_dropped = 0
+        self.lowlevel: tuple[str, tuple[float, ...], float] | None = None  # kind, values, arrival
+        self.extpos: tuple[float, float, float] | None = None
+        self.app_handler: Callable[[bytes], bytes | None] = lambda data: data  # echo
+        self.console_lines: list[str] = []
+        self.version_answers = 0
+
+    # --- outboxes ------------------------------------------------------------------------------
+    def _due(self) -> float:
+        return time.monotonic() + self.faults.latency_ms / 1000.0
+
+    def send(self, port: int, channel: int, data: bytes) -> None:
+        """Queue a reply (or any drone-initiated non-log packet)."""
+        if self.faults.silent:
+            return
+        self.replies.append((self._due(), crtp.encode(port, channel, data)))
+
+    def console(self, text: str) -> None:
+        """Print on the console port: ASCII, split in 30-byte packets."""
+        raw = text.encode("ascii", "replace")
+        self.console_lines.append(text)
+        for i in range(0, len(raw), crtp.MAX_PAYLOAD):
+            self.send(crtp.CONSOLE, 0, raw[i:i + crtp.MAX_PAYLOAD])
+        self.notify()
+
+    # --- protocol thread -----------------------------------------------------------------------
+    def link_up(self, now_s: float | None = None) -> bool:
+        now_s = time.monotonic() if now_s is None else now_s
+        return now_s - self.last_rx_s < LINK_TIMEOUT_S
+
+    def handle(self, pk: crtp.Packet) -> None:
+        """Dispatch one received packet (never raises on malformed input)."""
+        if self.faults.silent:
+            return
+        self.last_rx_s = time.monotonic()
+        self.rx_packets += 1
+        try:
+            self._dispatch(pk.port, pk.channel, pk.data)
+        except (struct.error, IndexError, ValueError, UnicodeError) as exc:
+            log.warning("%s: malformed packet %d:%d %s: %s", self.name, pk.port, pk.channel, pk.data.hex(), exc)
+
+    def _dispatch(self, port: int, ch: int, data: bytes) -> None:
+        reply: bytes | None = None
+        if port == crtp.LINK:
+            if ch == 0:
+                reply = data
+            elif ch == 1:
+                reply = MAGIC
+            # ch 2 sink: no reply
+        elif port == crtp.PLATFORM:
+            reply = self._platform(ch, data)
+        elif port == crtp.LOG:
+            if ch == 0:
+                reply = self.log_toc.handle(data)
+            elif ch == 1:
+                reply = self.blocks.handle(data)
+                if reply is not None and len(reply) < 3:
+                    reply = None
+        elif port == crtp.PARAM:
+            if ch == 0:
+                reply = self.params.toc.handle(data)
+            elif ch == 1:
+                reply = self.params.read(data)
+            elif ch == 2:
+                reply = self.params.write(data)
+            elif ch == 3:
+                reply = self.params.misc(data)
+        elif port == crtp.MEM:
+            reply = (self.memory.info, self.memory.read, self.memory.write, lambda d: None)[ch](data)
+        elif port == crtp.HIGH_LEVEL and ch == 0:
+            if data:
+                self.pending_hl.append(bytes(data))  # applied and answered on the next control step
+        elif port == crtp.SUPERVISOR:
+            if ch == 0:
+                reply = self.supervisor.info(data)
+            elif ch == 1:
+                reply = self.supervisor.command(data, time.monotonic())
+                if data[:1] == b"\x03":
+                    self.console(f"{self.name}: EMERGENCY STOP\n")
+        elif port == crtp.LOCALIZATION:
+            reply = self._localization(ch, data)
+        elif port == crtp.COMMANDER and ch == 0:
+            roll, pitch, yawrate, thrust = struct.unpack_from("<fffH", data)
+            self.lowlevel = ("rpyt", (roll, pitch, yawrate, float(thrust)), time.monotonic())
+        elif port == crtp.GENERIC_SETPOINT:
+            self._generic_setpoint(ch, data)
+        if reply is not None:
+            self.send(port, ch, reply)
+            self.notify()
+
+    def _platform(self, ch: int, data: bytes) -> bytes | None:
+        if not data:
+            return None
+        cmd = data[0]
+        if ch == 0:
+            if cmd == 0:
+                return data
+            if cmd == 1:
+                if len(data) >= 2 and not self.supervisor.locked:
+                    self.supervisor.armed = bool(data[1])
+                return bytes((1, 1, int(self.supervisor.armed)))
+            if cmd == 2:
+                ok = not self.supervisor.locked
+                return bytes((2, int(ok), int(ok)))
+            if cmd == 3:
+                return b""
+            return None
+        if ch == 1:
+            if cmd == 0:
+                self.version_answers += 1
+                return struct.pack("<Bi", 0, PROTOCOL_VERSION)
+            if cmd == 1:
+                return b"\x01" + FIRMWARE_VERSION.encode("ascii")[:29]
+            if cmd == 2:
+                return b"\x02" + DEVICE_TYPE.encode("ascii")
+            return None
+        if ch == 2:
+            out = self.app_handler(bytes(data))
+            return out[: crtp.MAX_PAYLOAD] if out is not None else None
+        return None
+
+    def _localization(self, ch: int, data: bytes) -> bytes | None:
+        if ch == 0:
+            x, y, z = struct.unpack_from("<fff", data)
+            self.extpos = (x, y, z)
+            return None
+        if ch == 2:
+            for off in range(0, len(data) - 6, 7):
+                ident, x, y, z = struct.unpack_from("<Bhhh", data, off)
+                if ident == self.id:
+                    self.extpos = (x / 1000.0, y / 1000.0, z / 1000.0)
+            return None
+        if ch == 1 and data:
+            kind = data[0]
+            if kind == 8:
+                x, y, z = struct.unpack_from("<fff", data, 1)
+                self.extpos = (x, y, z)
+            elif kind == 3:
+                self.supervisor.emergency_stop("emergency stop requested (localization port)")
+                self.console(f"{self.name}: EMERGENCY STOP\n")
+            elif kind == 4:
+                self.supervisor.command(b"\x04", time.monotonic())
+            elif kind == 2 and len(data) >= 2:
+                return bytes((2, data[1], 1))
+            elif kind == 0x0B:
+                return bytes((0x0B, 1))
+        return None
+
+    def _generic_setpoint(self, ch: int, data: bytes) -> None:
+        if ch == 1:
+            if data[:1] == b"\x00":  # notify setpoint stop: back to the high-level commander
+                self.lowlevel = None
+            return
+        if ch != 0 or not data:
+            return
+        kind, body = data[0], data[1:]
+        now = time.monotonic()
+        if kind == 0:
+            self.lowlevel = ("stop", (), now)
+        elif kind == 7:
+            self.lowlevel = ("position", struct.unpack_from("<ffff", body), now)
+        elif kind == 8:
+            self.lowlevel = ("velocity", struct.unpack_from("<ffff", body), now)
+        elif kind == 10:
+            self.lowlevel = ("hover", struct.unpack_from("<ffff", body), now)
+        elif kind == 6:
+            self.lowlevel = ("fullstate", struct.unpack_from("<hhhhhhhhhIhhh", body), now)
+        elif kind in (1, 2, 5, 9, 11):
+            self.lowlevel = ("unsupported", (float(kind),), now)
+
+    def _param_written(self, name: str, value: float) -> None:
+        if name == "vcf.latencyMs":
+            self.faults.latency_ms = float(value)
+        elif name == "vcf.logLoss":
+            self.faults.log_loss = min(max(float(value), 0.0), 1.0)
+        elif name == "vcf.vbatDrop":
+            self.faults.vbat_drop_v = max(float(value), 0.0)
+        elif name == "stabilizer.stop" and value:
+            self.supervisor.emergency_stop("stabilizer.stop set")
+
+    # --- world thread ----------------------------------------------------------------------------
+    def begin_step(self, t_s: float, est_pos: np.ndarray, est_yaw: float) -> tuple[bool, np.ndarray]:
+        """Apply queued HL commands at t, then the setpoint of this step.
+
+        Returns (motors_on, goal (13,)). A low-level setpoint takes priority over the HL
+        commander (and stops it, like the firmware); zero thrust or a stop means motors off.
+        """
+        while self.pending_hl:
+            data = self.pending_hl.popleft()
+            err = self.hlc.apply(data, t_s, est_pos, est_yaw, self.memory.snapshot(0, 4096))
+            self.send(crtp.HIGH_LEVEL, 0, (data[:3] + bytes(3))[:3] + bytes((err,)))
+            if err:
+                self.console(f"{self.name}: HL command {data[0]} failed, errno {err}\n")
+        now = time.monotonic()
+        self.supervisor.check_watchdog(now)
+        if not self.link_up(now) and self.blocks.blocks:
+            self.blocks.reset()
+        if self.supervisor.locked and self.hlc.active():
+            self.hlc._stop(t_s)
+        self.hlc.update(t_s)
+        motors = self.supervisor.motors_allowed() and self.params["commander.enHighLevel"] != 0
+        ll = self.lowlevel
+        if ll is not None:
+            if self.hlc.active():
+                self.hlc._stop(t_s)
+            if now - ll[2] > SETPOINT_SHUTDOWN_S:
+                self.lowlevel = None
+                return False, self._hold_goal(est_pos, est_yaw)
+            return self._lowlevel_goal(ll, est_pos, est_yaw, motors)
+        if not self.hlc.active():
+            return False, self._hold_goal(est_pos, est_yaw)
+        return motors, goal_from_derivatives(self.hlc.setpoint(t_s))
+
+    @staticmethod
+    def _hold_goal(pos: np.ndarray, yaw: float) -> np.ndarray:
+        g = np.zeros(13)
+        g[:3], g[12] = pos, yaw
+        return g
+
+    def _lowlevel_goal(self, ll, est_pos, est_yaw, motors) -> tuple[bool, np.ndarray]:
+        kind, v, _ = ll
+        if kind == "rpyt" and v[3] == 0 or kind == "stop":
+            return False, self._hold_goal(est_pos, est_yaw)
+        g = self._hold_goal(est_pos, est_yaw)
+        if kind == "position":
+            g[:3], g[12] = v[:3], math.radians(v[3])
+        elif kind == "hover":
+            g[2], g[3], g[4] = v[3], v[0], v[1]
+        elif kind == "velocity":
+            g[3:6] = v[:3]
+        elif kind == "fullstate":
+            g[:3] = np.array(v[0:3]) / 1000.0
+            g[3:6] = np.array(v[3:6]) / 1000.0
+            g[6:9] = np.array(v[6:9]) / 1000.0
+        return motors, g
+
+    def end_step(self, tick: int, t_ms: int) -> int:
+        """Schedule the log blocks due at `tick` from the current snapshot; returns packets queued."""
+        payloads = self.blocks.due_packets(tick, self.snapshot, t_ms)
+        if not payloads or self.faults.silent:
+            return 0
+        due = self._due()
+        n = 0
+        for p in payloads:
+            if self.faults.log_loss > 0 and self.rng.random() < self.faults.log_loss:
+                self.log_dropped += 1
+                continue
+            self.log_out.append((due, crtp.encode(crtp.LOG, 2, p)))
+            n += 1
+        return n
+
+    def write_snapshot(self, *, state13: np.ndarray, goal13: np.ndarray, nbr12: np.ndarray,
+                       tof_mm: np.ndarray, thrust4: np.ndarray, attention9: np.ndarray, step: int,
+                       tof_age_ms: int, nbr_count: int, mode: int, t_ms: int, motors_on: bool) -> None:
+        """Fill the log snapshot from what the onboard loop consumed and produced this step."""
+        s = self.snapshot
+        q = state13[6:10]
+        roll, pitch, yaw = _euler_deg(q)
+        s[0:13] = (*state13[0:6], *q, roll, pitch, yaw)
+        s[13:16] = np.degrees(state13[10:13])
+        vbat = self.battery.voltage() - self.faults.vbat_drop_v
+        s[LOG_INDEX["pm.vbat"]] = vbat
+        s[LOG_INDEX["pm.state"]] = 3 if vbat < LOW_VOLTAGE_V else 0  # 0 battery, 3 low power
+        s[LOG_INDEX["pm.batteryLevel"]] = self.battery.level_percent(vbat)
+        s[LOG_INDEX["supervisor.info"]] = self.supervisor.bitfield()
+        s[LOG_INDEX["radio.rssi"]] = 40 if self.link_up() else 0
+        s[LOG_INDEX["radio.isConnected"]] = int(self.link_up())
+        s[LOG_INDEX["motor.m1"]:LOG_INDEX["motor.m4"] + 1] = np.clip(thrust4, 0, 1) * 65535 * motors_on
+        s[LOG_INDEX["sys.armed"]] = int(self.supervisor.armed)
+        s[LOG_INDEX["sys.tick"]] = t_ms
+        s[_SL_ST] = state13
+        s[_SL_GOAL] = goal13
+        s[_SL_NBR] = nbr12
+        s[_SL_TOF] = tof_mm
+        s[_SL_OUT] = np.concatenate([thrust4, attention9])
+        s[_SL_INFO.start] = step
+        s[_SL_INFO.start + 2] = tof_age_ms
+        s[_SL_INFO.start + 3] = nbr_count
+        s[_SL_INFO.start + 4] = mode
+
+
+_SL_ST, _SL_GOAL, _SL_NBR = group_slice("learnSt"), group_slice("learnGoal"), group_slice("learnNbr")
+_SL_TOF, _SL_OUT, _SL_INFO = group_slice("learnTof"), group_slice("learnOut"), group_slice("learnInfo")
+
+
+def _euler_deg(q: np.ndarray) -> tuple[float, float, float]:
+    """Roll, pitch, yaw in degrees from a quaternion (x, y, z, w), ZYX convention."""
+    x, y, z, w = (float(v) for v in q)
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return math.degrees(roll), math.degrees(pitch), math.degrees(yaw)

@@ -1,0 +1,133 @@
+"""The real-time onboard loop behind every server: one world, N drones, fixed 100 Hz rate.
+
+Each control step (10 ms, also the log tick): queued HL commands are applied and every drone's
+setpoint becomes its goal; the flight controller (C-core policy, SBC/tracking, or the kinematic
+stand-in) turns state + goal into rotor thrusts; the world advances; the log snapshot of each
+drone is written from exactly what was consumed and produced, and due log blocks are packed.
+Deadline misses are counted; after falling > 0.25 s behind the loop re-anchors to the wall
+clock (counted as a slip) instead of racing.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from learn_hil import wire
+from learn_hil.vcf.drone import VirtualDrone
+from learn_hil.vcf.world import yaw_of
+
+log = logging.getLogger(__name__)
+MAX_LAG_S = 0.25
+
+
+@dataclass
+class LoopStats:
+    steps: int = 0
+    deadline_misses: int = 0
+    slips: int = 0
+    busy_s: float = 0.0
+    wall_s: float = 0.0
+    sim_s: float = 0.0
+    max_step_s: float = 0.0
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_s / self.wall_s if self.wall_s > 0 else 0.0
+
+    @property
+    def miss_fraction(self) -> float:
+        return self.deadline_misses / self.steps if self.steps else 0.0
+
+    def as_dict(self) -> dict:
+        return {"steps": self.steps, "deadline_misses": self.deadline_misses,
+                "miss_fraction": self.miss_fraction, "slips": self.slips,
+                "real_time_factor": self.real_time_factor,
+                "mean_step_ms": 1000 * self.busy_s / max(1, self.steps),
+                "max_step_ms": 1000 * self.max_step_s, "sim_s": self.sim_s, "wall_s": self.wall_s}
+
+
+class OnboardLoop:
+    def __init__(self, drones: list[VirtualDrone], world, flight, *, dt_s: float = 0.01):
+        self.drones, self.world, self.flight = drones, world, flight
+        self.dt_s = dt_s
+        self.stats = LoopStats()
+        self.tick = 0
+        self.lock = threading.Lock()  # held during a step (for consistent external reads)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="vcf-world", daemon=True)
+        n = len(drones)
+        self.motors_on = np.zeros(n, dtype=bool)
+        self.goals = np.zeros((n, 13))
+        self.thrust = np.zeros((n, 4))
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=2.0)
+
+    def _run(self) -> None:
+        start = time.perf_counter()
+        anchor, anchor_step = start, 0
+        while not self._stop.is_set():
+            t0 = time.perf_counter()
+            try:
+                with self.lock:
+                    self.step()
+            except Exception:
+                log.exception("onboard loop step %d failed", self.tick)
+            t1 = time.perf_counter()
+            st = self.stats
+            st.steps += 1
+            st.busy_s += t1 - t0
+            st.max_step_s = max(st.max_step_s, t1 - t0)
+            deadline = anchor + (self.tick - anchor_step) * self.dt_s
+            if t1 > deadline:
+                st.deadline_misses += 1
+                if t1 - deadline > MAX_LAG_S:
+                    st.slips += 1
+                    anchor, anchor_step = t1, self.tick
+            else:
+                self._stop.wait(deadline - t1)
+            st.wall_s = time.perf_counter() - start
+            st.sim_s = self.tick * self.dt_s
+
+    def step(self) -> None:
+        """One control step of every drone (call directly only when the thread is not running)."""
+        t_s = self.tick * self.dt_s
+        t_ms = int(round(t_s * 1000))
+        est = self.world.estimate()  # (N, 13)
+        for i, d in enumerate(self.drones):
+            on, goal = d.begin_step(t_s, est[i, :3], yaw_of(est[i, 6:10]))
+            self.motors_on[i] = on
+            self.goals[i] = goal
+        out = self.flight.act(self, est, t_ms)
+        self.thrust = np.where(self.motors_on[:, None], out.thrust, 0.0)
+        self.world.step(self.thrust, self.motors_on, self.goals)
+        mean = self.thrust.mean(axis=1)
+        for i, d in enumerate(self.drones):
+            d.battery.step(self.dt_s, float(mean[i]))
+            d.supervisor.flying = bool(self.motors_on[i])
+            d.supervisor.hl_active = d.hlc.active()
+            d.supervisor.hl_finished = d.hlc.trajectory_running and d.hlc.finished(t_s)
+            mode = out.mode[i] if self.motors_on[i] else wire.MODE_IDLE
+            if d.supervisor.locked:
+                mode = wire.MODE_EMERGENCY
+            d.write_snapshot(state13=est[i], goal13=self.goals[i], nbr12=out.neighbor_obs[i],
+                             tof_mm=out.tof_mm[i], thrust4=self.thrust[i], attention9=out.attention[i],
+                             step=self.tick, tof_age_ms=int(out.tof_age_ms[i]),
+                             nbr_count=int(out.nbr_count[i]), mode=int(mode), t_ms=t_ms,
+                             motors_on=bool(self.motors_on[i]))
+        queued = 0
+        for d in self.drones:
+            queued += d.end_step(self.tick, t_ms)
+        if queued:
+            self.drones[0].notify()
+        self.tick += 1

@@ -1,0 +1,129 @@
+"""End to end: `learn-hil fly` over the real cflib against the real virtual fleet."""
+
+import dataclasses
+import json
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from learn_hil.cli import main
+from learn_hil.errors import FleetError
+from learn_hil.fleet import run_mission
+from learn_hil.fleet.bench import grid_mission
+
+MISSIONS = Path(__file__).resolve().parents[1] / "missions"
+
+
+def _fly_cli(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    return exc.value.code, capsys.readouterr()
+
+
+def _kinematic_stand_in() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("learn_hil.vcf.simworld") is None
+
+
+def _check_landed_at_goals(summary: dict, recording_path: str):
+    from learn_hil.telemetry import read_recording
+
+    assert summary["outcome"] == "completed", summary["reason"]
+    for d in summary["drones"]:
+        assert d["status"] == "landed", d
+        assert d["landing_error_xy_m"] < 0.1, d
+    rec = read_recording(recording_path)
+    assert set(rec.drones) == {d["id"] for d in summary["drones"]}
+    goals = {d["id"]: d["goal_m"] for d in summary["drones"]}
+    for drone_id, cols in rec.drones.items():
+        assert len(cols["t_s"]) > 50 and np.isfinite(cols["pos_m"]).all()
+        assert np.hypot(*(cols["pos_m"][-1, :2] - np.asarray(goals[drone_id][:2]))) < 0.1
+        assert cols["pos_m"][-1, 2] < 0.1
+    # No collision: the closest approach of two airborne drones, from the recording itself.
+    t = np.linspace(0.0, summary["duration_s"], 2000)
+    ids = sorted(rec.drones)
+    pos = np.stack([np.stack([np.interp(t, rec.drones[i]["t_s"], rec.drones[i]["pos_m"][:, k]) for k in range(3)], -1)
+                    for i in ids])  # (n, T, 3)
+    pos[pos[..., 2] < 0.1] = np.nan
+    d = np.linalg.norm(pos[:, None] - pos[None, :], axis=-1)
+    d[np.arange(len(ids)), np.arange(len(ids))] = np.inf
+    closest = float(np.nanmin(d)) if np.isfinite(d).any() else np.inf
+    if summary["collisions"] and _kinematic_stand_in():
+        pytest.xfail("the virtual fleet flies its kinematic stand-in (no collision avoidance) until the sim lands")
+    assert summary["collisions"] == 0
+    assert closest > 0.092, f"drones came within {closest:.3f} m"
+
+
+def test_fly_hover_mission_lands_every_drone_at_its_goal(tmp_path, capsys, monkeypatch):
+    path = MISSIONS / "hover.yaml"
+    if not path.exists():
+        pytest.skip("missions/hover.yaml not written yet")
+    monkeypatch.setenv("LEARN_HIL_VCF_BASE_PORT", "19610")
+    monkeypatch.setenv("LEARN_HIL_TOC_CACHE", str(tmp_path / "toc"))
+    try:
+        main(["fly", str(path), "--backend", "virtual", "--out", str(tmp_path), "--json"])
+    except SystemExit as exc:
+        assert exc.code in (0, None), capsys.readouterr().err
+    out = capsys.readouterr().out
+    summary = json.loads(out)
+    assert Path(summary["log_path"]).exists()
+    _check_landed_at_goals(summary, summary["log_path"])
+
+
+def test_fly_bilateral_swap_lands_at_the_goals_without_collision(tmp_path):
+    path = MISSIONS / "bilateral_swap.yaml"
+    if not path.exists():
+        pytest.skip("missions/bilateral_swap.yaml not written yet")
+    from learn_hil.mission import load_mission
+
+    summary = run_mission(load_mission(path), backend="virtual", out_dir=tmp_path, progress=False,
+                          base_port=19620, cache_dir=tmp_path / "toc")
+    _check_landed_at_goals(summary.to_dict(), summary.log_path)
+
+
+def test_a_drone_that_stops_answering_ends_the_flight_cleanly(tmp_path):
+    mission = grid_mission(3, name="kill", hover_s=4.0)
+    safety = dataclasses.replace(mission.safety, link_lost_timeout_s=0.5, on_link_lost="land_all")
+    mission = dataclasses.replace(mission, safety=safety)
+
+    def kill_later(_flight, target):
+        threading.Timer(3.0, lambda: target.fleet.inject(1, "silent")).start()
+
+    t0 = time.monotonic()
+    summary = run_mission(mission, backend="virtual", out_dir=tmp_path, progress=False, base_port=19630,
+                          cache_dir=tmp_path / "toc", on_ready=kill_later)
+    wall = time.monotonic() - t0
+    assert summary.outcome == "aborted" and "cf01" in summary.reason
+    by_name = {d.name: d for d in summary.drones}
+    assert by_name["cf01"].status == "lost"
+    assert by_name["cf00"].status == "landed" and by_name["cf02"].status == "landed"
+    assert any("link lost" in e["text"] and e["drone_id"] == 1 for e in summary.events)
+    # Ended by the abort, well before the mission's own end (3 s + 0.5 s + landing).
+    assert wall < 3.0 + 0.5 + mission.safety.land_duration_s + 5.0
+    from learn_hil.telemetry import read_recording
+
+    rec = read_recording(summary.log_path)
+    assert any("link lost" in e.text for e in rec.events)
+    assert len(rec.drones[0]["t_s"]) > 20
+
+
+def test_bad_input_exits_2_before_anything_moves(tmp_path, capsys):
+    code, cap = _fly_cli(["fly", str(tmp_path / "missing.yaml"), "--backend", "virtual"], capsys)
+    assert code == 2 and "missing.yaml" in cap.err
+    mission_yaml = tmp_path / "m.yaml"
+    mission_yaml.write_text("name: x\n")
+    code, cap = _fly_cli(["fly", str(mission_yaml), "--backend", "warp"], capsys)
+    assert code == 2 and "warp" in cap.err
+
+
+def test_radio_backend_without_a_crazyradio_refuses(tmp_path):
+    mission = grid_mission(1)
+    drone = dataclasses.replace(mission.fleet[0], uri="radio://0/80/2M/E7E7E7E7E7")
+    mission = dataclasses.replace(mission, fleet=(drone,))
+    with pytest.raises(FleetError, match="Crazyradio"):
+        run_mission(mission, backend="radio", out_dir=tmp_path, progress=False)
+    assert not list(tmp_path.glob("*.mcap"))  # refused before any recording or link

@@ -1,0 +1,145 @@
+"""THE observation builder on hand-made inputs; ToF conversion and filter."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from learn_hil.errors import PolicyError
+from learn_hil.onboard import layout
+from learn_hil.onboard.observation import (
+    build_observation,
+    build_observation_torch,
+    filter_tof,
+    quat_to_rotation,
+    self_observation,
+    tof_mm_to_m,
+)
+
+
+def yaw_quat(yaw: float) -> np.ndarray:
+    return np.array([0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)])
+
+
+def make_state(p=(0, 0, 0), v=(0, 0, 0), q=(0, 0, 0, 1), w=(0, 0, 0)) -> np.ndarray:
+    return np.array([*p, *v, *q, *w], np.float64)
+
+
+def make_goal(p=(0, 0, 0), v=(0, 0, 0), a=(0, 0, 0), w=(0, 0, 0), yaw=0.0) -> np.ndarray:
+    return np.array([*p, *v, *a, *w, yaw], np.float64)
+
+
+NBR = np.arange(12, dtype=np.float32) * 0.1
+TOF = np.linspace(-0.5, 3.0, 32).astype(np.float32)
+
+
+def test_layout_and_goal_relative_parts():
+    state = make_state(p=(1, 2, 3), v=(0.5, -0.5, 0.1), w=(0.1, 0.2, 0.3))
+    goal = make_goal(p=(0.5, 2.5, 1), v=(0.5, 0.5, 0), a=(9, 9, 9), w=(0.1, 0.0, -0.3))
+    obs = build_observation(state, goal, NBR, TOF)
+    assert obs.shape == (62,) and obs.dtype == np.float32
+    np.testing.assert_allclose(obs[0:3], [0.5, -0.5, 2.0], atol=1e-6)
+    np.testing.assert_allclose(obs[3:6], [0.0, -1.0, 0.1], atol=1e-6)
+    np.testing.assert_allclose(obs[6:15], np.zeros(9), atol=1e-7)  # identity vs yaw 0
+    np.testing.assert_allclose(obs[15:18], [0.0, 0.2, 0.6], atol=1e-6)
+    np.testing.assert_array_equal(obs[layout.NEIGHBOR_SLICE], NBR)  # passed through
+    np.testing.assert_allclose(obs[layout.TOF_SLICE], np.clip(TOF, 0, 2.0))
+    assert obs[layout.TOF_SLICE].min() == 0.0 and obs[layout.TOF_SLICE].max() == 2.0
+
+
+def test_identity_attitude_against_goal_yaw_of_90_degrees():
+    obs = build_observation(make_state(), make_goal(yaw=math.pi / 2), NBR, TOF)
+    # R = I, R_goal = Rz(90) = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]  ->  R - R_goal row-major
+    np.testing.assert_allclose(obs[6:15], [1, 1, 0, -1, 1, 0, 0, 0, 0], atol=1e-6)
+
+
+@pytest.mark.parametrize("yaw", [0.3, -2.0, math.pi, 3.5])
+def test_matching_yaw_gives_zero_rotation_error(yaw):
+    obs = build_observation(make_state(q=yaw_quat(yaw)), make_goal(yaw=yaw), NBR, TOF)
+    np.testing.assert_allclose(obs[6:15], np.zeros(9), atol=2e-6)
+
+
+def test_yaw_offset_rotation_error():
+    yaw, yaw_goal = 0.4, -0.2
+    obs = build_observation(make_state(q=yaw_quat(yaw)), make_goal(yaw=yaw_goal), NBR, TOF)
+
+    def rz(t):
+        return np.array([[math.cos(t), -math.sin(t), 0], [math.sin(t), math.cos(t), 0], [0, 0, 1]])
+
+    np.testing.assert_allclose(obs[6:15], (rz(yaw) - rz(yaw_goal)).reshape(-1), atol=2e-6)
+
+
+def test_rotation_matches_scipy_and_normalises_the_quaternion():
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(1)
+    q = rng.normal(size=(20, 4))
+    q_unit = q / np.linalg.norm(q, axis=1, keepdims=True)
+    expected = Rotation.from_quat(q_unit).as_matrix()  # scipy uses xyzw too
+    np.testing.assert_allclose(quat_to_rotation(q * 3.7), expected, atol=2e-6)
+    np.testing.assert_allclose(quat_to_rotation(np.zeros(4)), np.eye(3))  # degenerate -> identity
+
+
+def test_vectorised_over_leading_dims_equals_per_element():
+    rng = np.random.default_rng(2)
+    w, n = 3, 4
+    state = rng.normal(size=(w, n, 13))
+    goal = rng.normal(size=(w, n, 13))
+    nbr = rng.normal(size=(w, n, 12))
+    tof = rng.uniform(-1, 3, size=(w, n, 32))
+    batch = build_observation(state, goal, nbr, tof)
+    assert batch.shape == (w, n, 62) and batch.dtype == np.float32
+    for i in range(w):
+        for j in range(n):
+            np.testing.assert_array_equal(batch[i, j], build_observation(state[i, j], goal[i, j], nbr[i, j], tof[i, j]))
+    np.testing.assert_array_equal(self_observation(state, goal), batch[..., :18])
+
+
+def test_broadcasts_a_shared_goal():
+    rng = np.random.default_rng(3)
+    state = rng.normal(size=(5, 13))
+    goal = rng.normal(size=13)
+    out = build_observation(state, goal, np.zeros(12), np.ones(32))
+    assert out.shape == (5, 62)
+    np.testing.assert_array_equal(out[2], build_observation(state[2], goal, np.zeros(12), np.ones(32)))
+
+
+def test_torch_variant_equals_numpy():
+    import torch
+
+    rng = np.random.default_rng(4)
+    args = [rng.normal(size=(6, d)) for d in (13, 13, 12, 32)]
+    out_np = build_observation(*args)
+    out_t = build_observation_torch(*[torch.as_tensor(a) for a in args])
+    assert out_t.dtype == torch.float32
+    np.testing.assert_allclose(out_t.numpy(), out_np, atol=1e-6)
+
+
+def test_bad_shapes_name_the_argument():
+    with pytest.raises(PolicyError, match="goal13"):
+        build_observation(make_state(), np.zeros(12), NBR, TOF)
+    with pytest.raises(PolicyError, match="tof_m32"):
+        build_observation(make_state(), make_goal(), NBR, np.zeros(31))
+
+
+def test_tof_mm_to_m_invalid_zones_and_clipping():
+    mm = np.array([0, 150, 1999, 2000, 4000, -5, 700, 800] * 4, dtype=np.int16)
+    status = np.array([5, 9, 5, 5, 5, 5, 0, 255] * 4)
+    m = tof_mm_to_m(mm, status)
+    assert m.dtype == np.float32 and m.shape == (32,)
+    np.testing.assert_allclose(m[:8], [0.0, 0.15, 1.999, 2.0, 2.0, 0.0, 2.0, 2.0], atol=1e-7)
+    np.testing.assert_allclose(tof_mm_to_m(mm)[6:8], [0.7, 0.8], atol=1e-7)  # no status: all valid
+    frames = np.stack([mm, mm])
+    assert tof_mm_to_m(frames, np.stack([status, status])).shape == (2, 32)
+
+
+def test_filter_tof():
+    prev = np.full(32, 1.0, np.float32)
+    new = np.full(32, 2.0, np.float32)
+    np.testing.assert_array_equal(filter_tof(prev, new, 1.0), new)  # alpha 1 = off
+    np.testing.assert_allclose(filter_tof(prev, new, 0.25), np.full(32, 1.25))
+    np.testing.assert_array_equal(filter_tof(None, new, 0.25), new)  # first frame
+    with pytest.raises(PolicyError, match="alpha"):
+        filter_tof(prev, new, 0.0)
