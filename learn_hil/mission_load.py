@@ -25,7 +25,15 @@ from learn_hil.mission import (
     TrajectorySettings,
     World,
 )
-from learn_hil.mission_schema import Context, Key, build_section, format_path, json_schema_of, show
+from learn_hil.mission_schema import (
+    Context,
+    Key,
+    build_section,
+    did_you_mean,
+    format_path,
+    json_schema_of,
+    show,
+)
 from learn_hil.trajectory.planning import piece_count
 
 POLY4D_MAX_PIECES = 31  # 4096 B / 132 B
@@ -186,6 +194,10 @@ def parse_mission_text(text: str, source: str = "<mission>") -> Mission:
 
 
 def _build_mission(data: dict, ctx: Context, text: str) -> Mission:
+    for k in data:
+        if k not in TOP_KEYS:
+            raise ctx.error((k,), f"unknown key {show(k)}{did_you_mean(str(k), TOP_KEYS)}; expected one of "
+                            f"{', '.join(TOP_KEYS)}")
     version = data.get("schema_version")
     if "schema_version" in data and version != SCHEMA_VERSION:
         raise ctx.error(("schema_version",), f"expected {SCHEMA_VERSION} (the version this tool reads), "

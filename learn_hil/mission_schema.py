@@ -145,7 +145,7 @@ def convert(value: Any, key: Key, path: tuple, ctx: Context) -> Any:
         return value
     if kind == "enum":
         if value not in key.choices:
-            hint = _did_you_mean(str(value), key.choices)
+            hint = did_you_mean(str(value), key.choices)
             raise ctx.error(path, f"expected one of {', '.join(key.choices)}, got {show(value)}{hint}")
         return value
     if kind == "strlist":
@@ -154,7 +154,7 @@ def convert(value: Any, key: Key, path: tuple, ctx: Context) -> Any:
         for i, v in enumerate(value):
             if key.choices and v not in key.choices:
                 raise ctx.error(path + (i,), f"expected one of {', '.join(key.choices)}, got {show(v)}"
-                                f"{_did_you_mean(v, key.choices)}")
+                                f"{did_you_mean(v, key.choices)}")
         return tuple(value)
     if kind == "vec2":
         return _vector(value, 2, path, ctx, key, name)
@@ -201,7 +201,7 @@ def _cylinder(value: Any, path: tuple, ctx: Context) -> Any:
     return Cylinder(float(value[0]), float(value[1]), float(value[2]))
 
 
-def _did_you_mean(word: str, options: Any) -> str:
+def did_you_mean(word: str, options: Any) -> str:
     close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""
 
@@ -213,7 +213,7 @@ def build_section(value: Any, key: Key, path: tuple, ctx: Context) -> Any:
         raise ctx.error(path, f"expected a mapping with keys {', '.join(key.section)}, got {show(value)}")
     for k in value:
         if k not in key.section:
-            raise ctx.error(path + (k,), f"unknown key {show(k)}{_did_you_mean(str(k), key.section)}; "
+            raise ctx.error(path + (k,), f"unknown key {show(k)}{did_you_mean(str(k), key.section)}; "
                             f"expected one of {', '.join(key.section)}")
     kwargs = {}
     for k, sub in key.section.items():

@@ -256,3 +256,20 @@ def test_convert_mcap_to_rrd(tmp_path):
     assert rrd.exists() and len(rec.drones) == 3
     res = subprocess.run([exe, "rrd", "print", str(rrd)], capture_output=True, text=True, timeout=60)
     assert res.returncode == 0 and "/world/obstacles" in res.stdout + res.stderr
+
+
+def test_tf_encoding_values(tmp_path):
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+
+    from learn_hil.telemetry.mcap_writer import McapFlightWriter
+
+    w = McapFlightWriter(tmp_path / "tf.mcap")
+    pos = np.array([[1, 2, 3], [-1.5, 0, 2], [7, 8, 9.0]])
+    w.write_samples(1, "cf01", {"t_s": np.array([0.0, 1.25, 3000.5]), "pos_m": pos,
+                                "quat_xyzw": np.array([[0, 0, 0.6, 0.8]] * 3)})
+    w.close()
+    s = scan_mcap(tmp_path / "tf.mcap")
+    got = [FrameTransforms.FromString(d).transforms[0] for cid, _ns, d in s.messages if s.channels[cid].topic == "/tf"]
+    assert [(m.timestamp.seconds, m.timestamp.nanos) for m in got] == [(0, 0), (1, 250_000_000), (3000, 500_000_000)]
+    np.testing.assert_array_equal([[m.translation.x, m.translation.y, m.translation.z] for m in got], pos)
+    assert all((m.rotation.z, m.rotation.w, m.child_frame_id) == (0.6, 0.8, "cf01") for m in got)

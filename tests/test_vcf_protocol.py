@@ -142,7 +142,7 @@ def test_log_block_data_period_and_timestamps(fleet):
             got[d[0]].append((ts, d))
             raw.send(15, 0, b"\x00")  # keep the link alive
     assert 18 <= len(got[1]) <= 27
-    gaps = {b - a for (a, _), (b, _) in zip(got[1], got[1][1:])}
+    gaps = {b - a for (a, _), (b, _) in zip(got[1], got[1][1:], strict=False)}
     assert gaps == {20}
     assert {t for t, _ in got[1]} & {t for t, _ in got[2]}  # same period, same tick
     ts, d = got[1][-1]

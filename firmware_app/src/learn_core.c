@@ -1,6 +1,6 @@
 /*
  * learn_core.c - the LEARN policy core (see learn_core.h for the math and the contract).
- * Pure C11, float32, no heap; the only library calls are tanhf, expf, sqrtf, cosf, sinf, fmaf.
+ * Pure C11, float32, no heap; the only library calls are expf, sqrtf, cosf, sinf, fabsf, fmaf (tanhf).
  */
 #define LEARN_WEIGHTS_DEFINE_ARRAYS
 #include "learn_core.h"
@@ -11,6 +11,9 @@
 
 #if LEARN_WEIGHTS_OBS_DIM != LEARN_OBS_DIM
 #error "learn_weights.h was generated for another observation layout"
+#endif
+#if LEARN_BLOCK_ROWS != 8 || (LEARN_HIDDEN % LEARN_BLOCK_ROWS) != 0
+#error "learn_weights.h: the hidden width must be a multiple of the 8-row weight blocks"
 #endif
 
 /* Fused multiply-add where the hardware has it (Cortex-M4F vfma, x86 with FMA): the host
@@ -25,7 +28,8 @@ static float clampf(float v, float lo, float hi) {
   return v < lo ? lo : (v > hi ? hi : v);
 }
 
-/* y = W x + b for W (n_out, n_in) row-major; four rows share each load of x. */
+/* y = W x + b for W (n_out, n_in) row-major; four rows share each load of x. Every row is
+ * accumulated in input order with one fused multiply-add per term. */
 static void matvec(const float *w, const float *b, const float *x, int n_out, int n_in, float *y) {
   int o = 0;
   for (; o + 4 <= n_out; o += 4) {
@@ -41,12 +45,6 @@ static void matvec(const float *w, const float *b, const float *x, int n_out, in
       a2 = LEARN_FMA(w2[i], xi, a2);
       a3 = LEARN_FMA(w3[i], xi, a3);
     }
-    if (b != NULL) {
-      a0 += b[o];
-      a1 += b[o + 1];
-      a2 += b[o + 2];
-      a3 += b[o + 3];
-    }
     y[o] = a0;
     y[o + 1] = a1;
     y[o + 2] = a2;
@@ -58,7 +56,48 @@ static void matvec(const float *w, const float *b, const float *x, int n_out, in
     for (int i = 0; i < n_in; i++) {
       a = LEARN_FMA(wr[i], x[i], a);
     }
-    y[o] = b != NULL ? a + b[o] : a;
+    y[o] = a;
+  }
+  if (b != NULL) {
+    for (int k = 0; k < n_out; k++) {
+      y[k] += b[k];
+    }
+  }
+}
+
+/* The same for a matrix exported in row blocks of eight, interleaved (LEARN_BLOCK_ROWS in
+ * learn_weights.h): element (r, i) sits at ((r / 8) * n_in + i) * 8 + r % 8, so one pointer walks
+ * the block and eight accumulators share each x[i] (~2.5 instructions per multiply-add on the M4). */
+static void matvecBlocked(const float *w, const float *b, const float *x, int n_out, int n_in, float *y) {
+  for (int o = 0; o < n_out; o += LEARN_BLOCK_ROWS) {
+    const float *wb = w + (size_t)o * (size_t)n_in;
+    float a0 = 0.0f, a1 = 0.0f, a2 = 0.0f, a3 = 0.0f, a4 = 0.0f, a5 = 0.0f, a6 = 0.0f, a7 = 0.0f;
+    for (int i = 0; i < n_in; i++) {
+      const float xi = x[i];
+      a0 = LEARN_FMA(wb[0], xi, a0);
+      a1 = LEARN_FMA(wb[1], xi, a1);
+      a2 = LEARN_FMA(wb[2], xi, a2);
+      a3 = LEARN_FMA(wb[3], xi, a3);
+      a4 = LEARN_FMA(wb[4], xi, a4);
+      a5 = LEARN_FMA(wb[5], xi, a5);
+      a6 = LEARN_FMA(wb[6], xi, a6);
+      a7 = LEARN_FMA(wb[7], xi, a7);
+      wb += LEARN_BLOCK_ROWS;
+    }
+    float *yo = &y[o];
+    yo[0] = a0;
+    yo[1] = a1;
+    yo[2] = a2;
+    yo[3] = a3;
+    yo[4] = a4;
+    yo[5] = a5;
+    yo[6] = a6;
+    yo[7] = a7;
+  }
+  if (b != NULL) {
+    for (int k = 0; k < n_out; k++) {
+      y[k] += b[k];
+    }
   }
 }
 
@@ -70,9 +109,25 @@ static float dot(const float *a, const float *b, int n) {
   return s;
 }
 
+/* tanh through one expf: tanh|x| = 1 - 2 / (exp(2|x|) + 1), absolute error below 1e-7 (checked
+ * against torch by the parity tests); about half the instructions of newlib's tanhf (expm1f) on
+ * the M4. Build with -DLEARN_USE_LIBM_TANH to use tanhf instead. */
+static float tanhEncoder(float x) {
+#ifdef LEARN_USE_LIBM_TANH
+  return tanhf(x);
+#else
+  const float ax = fabsf(x);
+  if (ax > 9.0f) { /* 1 - tanh(9) < 3e-8: 1.0f */
+    return x > 0.0f ? 1.0f : -1.0f;
+  }
+  const float t = 1.0f - 2.0f / (expf(2.0f * ax) + 1.0f);
+  return x < 0.0f ? -t : t;
+#endif
+}
+
 static void tanhInPlace(float *v, int n) {
   for (int i = 0; i < n; i++) {
-    v[i] = tanhf(v[i]);
+    v[i] = tanhEncoder(v[i]);
   }
 }
 
@@ -83,10 +138,10 @@ static void encodeToken(learn_token_t *tok, const float *raw, int offset, int di
   for (int i = 0; i < dim; i++) {
     x[i] = (raw[i] - learnWeightObsMean[offset + i]) * learnWeightObsInvStd[offset + i];
   }
-  matvec(w, b, x, LEARN_HIDDEN, dim, tok->e);
+  matvecBlocked(w, b, x, LEARN_HIDDEN, dim, tok->e);
   tanhInPlace(tok->e, LEARN_HIDDEN);
-  matvec(learnWeightAttnG, NULL, tok->e, LEARN_HIDDEN, LEARN_HIDDEN, tok->u);
-  matvec(learnWeightAttnF, NULL, tok->e, LEARN_HIDDEN, LEARN_HIDDEN, tok->w);
+  matvecBlocked(learnWeightAttnG, NULL, tok->e, LEARN_HIDDEN, LEARN_HIDDEN, tok->u);
+  matvecBlocked(learnWeightAttnF, NULL, tok->e, LEARN_HIDDEN, LEARN_HIDDEN, tok->w);
 }
 
 static void defaultParams(learn_params_t *p) {
@@ -416,7 +471,7 @@ uint8_t learnCoreStep(learn_ctx_t *ctx, const float state[LEARN_STATE_DIM], cons
   /* head */
   float hid[LEARN_HIDDEN];
   float act[LEARN_ACTION_DIM];
-  matvec(learnWeightHead1W, learnWeightHead1B, head_in, LEARN_HIDDEN, LEARN_HEAD_IN, hid);
+  matvecBlocked(learnWeightHead1W, learnWeightHead1B, head_in, LEARN_HIDDEN, LEARN_HEAD_IN, hid);
   tanhInPlace(hid, LEARN_HIDDEN);
   matvec(learnWeightHead2W, learnWeightHead2B, hid, LEARN_ACTION_DIM, LEARN_HIDDEN, act);
   for (int k = 0; k < LEARN_ACTION_DIM; k++) {

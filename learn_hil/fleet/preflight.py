@@ -5,7 +5,7 @@ Checks per drone (all must pass, or the flight does not start):
   mission flies the learned policy and the hash of its checkpoint can be computed;
 - the battery (`pm.vbat`) is at least `mission.safety.min_battery_v`;
 - the estimator has converged: the position readings over the last 0.5 s are settled (spread
-  below `SETTLED_SPREAD_M`) and finite;
+  standard deviation below `SETTLED_STD_M` per axis) and finite;
 - the drone stands on its pad: within `PAD_TOLERANCE_M` of `drone.start_m` in x and y (catches
   swapped drones and wrong URIs).
 """
@@ -20,7 +20,7 @@ from learn_hil.errors import FleetError, PolicyError
 from learn_hil.fleet.state import DroneState
 from learn_hil.wire import CONTROLLER_LEARN, CONTROLLER_PID
 
-SETTLED_SPREAD_M = 0.02
+SETTLED_STD_M = 0.02  # per axis; the firmware examples wait for Kalman variance < 1e-3 m^2
 PAD_TOLERANCE_M = 0.3
 SETTLE_WINDOW_S = 0.5
 
@@ -85,7 +85,7 @@ def check_drone(state: DroneState, mission, expected_hash: str | None, *, timeou
     while True:
         pts = state.recent_positions(SETTLE_WINDOW_S)
         settled = (len(pts) >= 3 and np.isfinite(pts).all()
-                   and float(np.ptp(pts, axis=0).max()) < SETTLED_SPREAD_M
+                   and float(pts.std(axis=0).max()) < SETTLED_STD_M
                    and np.isfinite(state.battery_v))
         if settled:
             break
@@ -94,9 +94,9 @@ def check_drone(state: DroneState, mission, expected_hash: str | None, *, timeou
                 raise FleetError(f"{link.name}: no position readings within {timeout_s:g} s (log stream silent)")
             if not np.isfinite(state.battery_v):
                 raise FleetError(f"{link.name}: no battery reading (pm.vbat) within {timeout_s:g} s")
-            raise FleetError(f"{link.name}: estimator not converged: position spread "
-                             f"{float(np.ptp(pts, axis=0).max()):.3f} m over {SETTLE_WINDOW_S} s "
-                             f"(needs < {SETTLED_SPREAD_M} m)")
+            raise FleetError(f"{link.name}: estimator not converged: position std "
+                             f"{float(pts.std(axis=0).max()):.3f} m over {SETTLE_WINDOW_S} s "
+                             f"(needs < {SETTLED_STD_M} m)")
         time.sleep(0.05)
     pos = pts.mean(axis=0)
     result["battery_v"] = state.battery_v

@@ -16,8 +16,8 @@ import threading
 
 import numpy as np
 
-TRACKING_WARN_M = 0.25
-TRACKING_ABORT_M = 1.0
+TRACKING_WARN_M = 0.5
+TRACKING_ABORT_M = 2.0  # avoidance (SBC, the policy) leaves the plan by a metre in a head-on swap
 EMERGENCY_GRACE_S = 3.0
 GEOFENCE_MARGIN_M = 0.0
 COLLISION_DISTANCE_M = 0.092  # two Crazyflie arm radii (learn-reference-facts.md)

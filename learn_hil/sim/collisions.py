@@ -156,6 +156,10 @@ class Collisions:
     def _walls(self, pos, vel, omega, rng, arm: float, dt_s: float) -> None:
         half = self.room[:, None, :2] / 2.0 - arm  # (W, 1, 2)
         ceil = self.room[:, None, 2] - arm  # (W, 1)
+        z = pos[:, :, 2]
+        if not (self.wall_contact.any() or self.floor_contact.any() or (z <= 0.0).any() or (z > ceil).any()
+                or (np.abs(pos[:, :, :2]) > half).any()):
+            return  # fast path: nobody near a wall, the ceiling or the floor
         out_hi = pos[:, :, :2] > half
         out_lo = pos[:, :, :2] < -half
         over = pos[:, :, 2] > ceil

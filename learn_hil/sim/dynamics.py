@@ -41,13 +41,21 @@ def rodrigues(phi: np.ndarray) -> np.ndarray:
     """Exponential map, (M, 3) rotation vectors -> (M, 3, 3) rotation matrices.
 
     exp([phi]x) = cos(t) I + sin(t)/t [phi]x + (1 - cos t)/t^2 phi phi^T, t = |phi|;
-    np.sinc handles t = 0 exactly.
+    small angles (every physics step) use the Taylor series, large ones np.sinc.
     """
     m = phi.shape[0]
-    th = np.sqrt(np.einsum("ij,ij->i", phi, phi))
-    a = np.sinc(th / np.pi)  # sin(t)/t
-    b = 0.5 * np.sinc(th / (2.0 * np.pi)) ** 2  # (1 - cos t)/t^2
-    out = (phi * a[:, None]) @ _SKEW + np.cos(th)[:, None] * _EYE9
+    th2 = np.einsum("ij,ij->i", phi, phi)
+    if th2.max(initial=0.0) < 0.1225:  # |phi| < 0.35 rad (35 rad/s x 0.005 s x sqrt 3 is 0.30)
+        # Taylor series in t^2, truncation error < 1e-16 at t = 0.35
+        a = 1.0 + th2 * (-1 / 6 + th2 * (1 / 120 + th2 * (-1 / 5040 + th2 * (1 / 362880 - th2 / 39916800))))
+        b = 0.5 + th2 * (-1 / 24 + th2 * (1 / 720 + th2 * (-1 / 40320 + th2 * (1 / 3628800 - th2 / 479001600))))
+        cos_t = 1.0 - th2 * b
+    else:
+        th = np.sqrt(th2)
+        a = np.sinc(th / np.pi)  # sin(t)/t
+        b = 0.5 * np.sinc(th / (2.0 * np.pi)) ** 2  # (1 - cos t)/t^2
+        cos_t = np.cos(th)
+    out = (phi * a[:, None]) @ _SKEW + cos_t[:, None] * _EYE9
     out = out.reshape(m, 3, 3)
     out += (phi * b[:, None])[:, :, None] * phi[:, None, :]
     return out

@@ -127,19 +127,28 @@ class McapFlightWriter:
             self._write_tf(frame, t_ns, t_list, columns)
 
     def _write_tf(self, frame: str, t_ns: list[int], t_list: list[float], columns) -> None:
-        cls = self._classes[topics.SCHEMA_FRAME_TRANSFORMS]
-        FrameTransform, Vector3, Quaternion = self._pb["FrameTransform"], self._pb["Vector3"], self._pb["Quaternion"]
+        """One foxglove.FrameTransforms (world -> frame) per sample, encoded by hand (fixed fields)."""
         cid = self.channel(topics.TOPIC_TF, topics.SCHEMA_FRAME_TRANSFORMS)
-        pos = np.asarray(columns["pos_m"], np.float64).tolist()
-        quat = np.asarray(columns["quat_xyzw"], np.float64).tolist() if "quat_xyzw" in columns else None
+        pos = np.asarray(columns["pos_m"], np.float64)
+        quat = (np.asarray(columns["quat_xyzw"], np.float64) if "quat_xyzw" in columns
+                else np.tile([0.0, 0.0, 0.0, 1.0], (len(pos), 1)))
+        # translation (field 4, Vector3 x y z) and rotation (field 5, Quaternion x y z w), all doubles
+        geo = np.zeros(len(pos), np.dtype([("h4", "u1", (2,)), ("t", [("tag", "u1"), ("v", "<f8")], (3,)),
+                                           ("h5", "u1", (2,)), ("q", [("tag", "u1"), ("v", "<f8")], (4,))]))
+        geo["h4"] = (0x22, 27)
+        geo["t"]["tag"] = (0x09, 0x11, 0x19)
+        geo["t"]["v"] = pos
+        geo["h5"] = (0x2A, 36)
+        geo["q"]["tag"] = (0x09, 0x11, 0x19, 0x21)
+        geo["q"]["v"] = quat
+        blob = geo.tobytes()
+        size = geo.dtype.itemsize
+        frames = _pb_string(2, topics.WORLD_FRAME) + _pb_string(3, frame)
         for i, ns in enumerate(t_ns):
-            p = pos[i]
-            q = quat[i] if quat is not None else (0.0, 0.0, 0.0, 1.0)
-            tr = FrameTransform(parent_frame_id=topics.WORLD_FRAME, child_frame_id=frame,
-                                translation=Vector3(x=p[0], y=p[1], z=p[2]),
-                                rotation=Quaternion(x=q[0], y=q[1], z=q[2], w=q[3]))
-            tr.timestamp.seconds, tr.timestamp.nanos = divmod(ns, _NS)
-            self._add(cid, ns, cls(transforms=[tr]).SerializeToString(), t_list[i])
+            sec, nanos = divmod(ns, _NS)
+            stamp = (b"\x08" + _varint(sec) if sec else b"") + (b"\x10" + _varint(nanos) if nanos else b"")
+            inner = b"\x0a" + _varint(len(stamp)) + stamp + frames + blob[i * size:(i + 1) * size]
+            self._add(cid, ns, b"\x0a" + _varint(len(inner)) + inner, t_list[i])
 
     def write_event(self, t_s: float, level: str, text: str, name: str = "learn-hil") -> None:
         cls = self._classes[topics.SCHEMA_LOG]
@@ -215,6 +224,22 @@ class McapFlightWriter:
         self._writer.finish()
         self._file.close()
         self.closed = True
+
+
+def _varint(value: int) -> bytes:
+    if value < 0x80:
+        return bytes((value,))
+    out = bytearray()
+    while value >= 0x80:
+        out.append((value & 0x7F) | 0x80)
+        value >>= 7
+    out.append(value)
+    return bytes(out)
+
+
+def _pb_string(number: int, text: str) -> bytes:
+    data = text.encode()
+    return _varint(number << 3 | 2) + _varint(len(data)) + data
 
 
 def _box_edges(sx: float, sy: float, sz: float) -> list[tuple[tuple[float, float, float], ...]]:

@@ -34,6 +34,7 @@ class LoopStats:
     wall_s: float = 0.0
     sim_s: float = 0.0
     max_step_s: float = 0.0
+    failures: int = 0
 
     @property
     def real_time_factor(self) -> float:
@@ -48,7 +49,7 @@ class LoopStats:
                 "miss_fraction": self.miss_fraction, "slips": self.slips,
                 "real_time_factor": self.real_time_factor,
                 "mean_step_ms": 1000 * self.busy_s / max(1, self.steps),
-                "max_step_ms": 1000 * self.max_step_s, "sim_s": self.sim_s, "wall_s": self.wall_s}
+                "max_step_ms": 1000 * self.max_step_s, "failures": self.failures, "sim_s": self.sim_s, "wall_s": self.wall_s}
 
 
 class OnboardLoop:
@@ -81,8 +82,11 @@ class OnboardLoop:
             try:
                 with self.lock:
                     self.step()
-            except Exception:
-                log.exception("onboard loop step %d failed", self.tick)
+            except Exception:  # keep time running; report the first few failures in full
+                self.stats.failures += 1
+                if self.stats.failures <= 3:
+                    log.exception("onboard loop step %d failed", self.tick)
+                self.tick += 1
             t1 = time.perf_counter()
             st = self.stats
             st.steps += 1

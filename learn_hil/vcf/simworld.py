@@ -90,7 +90,9 @@ class SimWorld:
     def step(self, thrust: np.ndarray, motors_on: np.ndarray, goals: np.ndarray) -> None:
         st = self.sim.state
         z, vz = st.pos[:, 2], st.vel[:, 2]
-        touch = motors_on & (goals[:, 2] <= PARK_Z_M + 0.01) & (z <= PARK_Z_M + 0.01) & (vz <= 0.05)
+        gz, gvz = goals[:, 2], goals[:, 5]
+        touch = (motors_on & (z <= PARK_Z_M + 0.005) & (vz <= 0.05) & (gvz <= 0.0)
+                 & ((gz <= PARK_Z_M + 0.02) | (gvz < 0.0)))  # landing onto the floor
         park = (~motors_on & (z <= PARK_Z_M + 0.03) & (np.abs(vz) < 1.0)) | touch
         park |= self.parked & ~motors_on
         cmd = np.array(thrust, dtype=float)
@@ -123,7 +125,8 @@ class OnboardFlight:
         self.gains = AttitudeGains()
         self.sbc_config = SBCConfig()
         self.filter = SafetyFilter(self.n, self.sbc_config) if classic == "sbc" else None
-        self.obstacles = np.array([[c.x_m, c.y_m, c.radius_m] for c in _cylinders(world)], dtype=float)
+        self.obstacles = np.array([[c.x_m, c.y_m, c.radius_m] for c in _cylinders(world)],
+                                  dtype=float).reshape(-1, 3)
         self.room = np.asarray(mission.world.room_size_m, dtype=float)
         self.out = FlightOut.empty(self.n)
         self._tof_ms = np.full(self.n, -1e9)
@@ -194,7 +197,9 @@ class OnboardFlight:
                                                  np.ones((1, len(o)), dtype=bool), cfg)
             rows = all_rows(pos, vel, nbr_pos, nbr_vel, nbr_mask, oxy[0], orad[0], omask[0],
                             np.broadcast_to(self.room, (self.n, 3)), cfg)
-            a = self.filter.filter(a, *rows)
+            active = rows[3].copy()
+            active[:, cfg.neighbor_k + cfg.max_obstacles + 4] = False  # the floor: drones land on it
+            a = self.filter.filter(a, rows[0], rows[1], rows[2], active)
         return goal_to_thrusts(a, goals, rot, est[:, 10:13], vel_mps=vel, params=self.world.params,
                                gains=self.gains)
 

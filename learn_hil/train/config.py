@@ -1,0 +1,269 @@
+"""Training configuration: nested dataclasses loaded from YAML (`yaml.safe_load`) with precise errors.
+
+A config file is a mapping with the sections below (every key optional; defaults are the shipped
+policy's recipe). Unknown keys, wrong types and out-of-range values raise `TrainConfigError`
+naming the file and the dotted key::
+
+    seed: 0
+    device: cpu
+    hidden: 32
+    dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
+             batch_size, lr, weight_decay, max_samples, loss}
+    scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
+                speed_range_mps, height_range_m, density_range}
+    randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
+                    radio_loss}
+    evaluation: {every, worlds, drones, seed, scenarios}
+    ppo: {enabled, iterations, worlds, drones, horizon_steps, epochs, minibatch, lr, gamma, lam, clip,
+          entropy, init_log_std, sbc_stage_after, critic_hidden}
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from learn_hil.errors import LearnHilError
+
+
+class TrainConfigError(LearnHilError):
+    """A training config file is malformed: the message names the file and the dotted key."""
+
+
+@dataclass
+class DaggerConfig:
+    iterations: int = 12  # DAgger iterations (iteration 0 is pure expert)
+    worlds: int = 16  # worlds per rollout batch
+    drones: int = 8  # drones per world
+    batches_per_iteration: int = 1  # rollout batches per iteration
+    settle_s: float = 3.0  # flown after the longest trajectory ends
+    sample_every: int = 3  # keep every k-th control step as a training sample
+    beta0: float = 1.0  # expert mixing probability at iteration 0
+    beta_decay: float = 0.6  # beta_i = beta0 * decay**i for i >= 1
+    beta_min: float = 0.0
+    mix_segment_steps: int = 50  # expert/student choice is held for this many control steps
+    epochs: int = 4  # passes over the aggregated data per iteration
+    batch_size: int = 2048
+    lr: float = 3e-3
+    lr_final: float = 3e-4  # learning rate of the last iteration (log-linear schedule)
+    weight_decay: float = 0.0
+    max_samples: int = 2_000_000  # aggregated dataset cap (oldest dropped first)
+    loss: str = "mse-clip"  # "mse" on raw a vs 2u-1, or "mse-clip" (no penalty beyond a saturated target)
+
+
+@dataclass
+class ScenarioConfig:
+    weights: dict[str, float] = field(default_factory=lambda: {"straight-line": 0.4, "swap-goal": 0.4,
+                                                               "hover": 0.2})
+    speed_mean_mps: float = 0.5
+    speed_std_mps: float = 0.1
+    speed_range_mps: tuple[float, float] = (0.3, 0.7)
+    height_range_m: tuple[float, float] = (0.5, 1.0)
+    density_range: tuple[float, float] = (0.1, 1.0)
+
+
+@dataclass
+class RandomizationConfig:
+    """Ranges (uniform) drawn per rollout batch: the Simulator takes one QuadParams per instance."""
+
+    mass_scale: tuple[float, float] = (0.9, 1.1)
+    thrust_to_weight: tuple[float, float] = (1.75, 2.05)
+    motor_tau_s: tuple[float, float] = (0.03, 0.045)
+    sensor_noise_scale: tuple[float, float] = (0.5, 2.0)
+    radio_rate_hz: tuple[float, float] = (5.0, 50.0)
+    radio_loss: tuple[float, float] = (0.0, 0.1)
+
+
+@dataclass
+class EvaluationConfig:
+    every: int = 1  # evaluate every k-th iteration (and the last)
+    worlds: int = 4  # held-out trials per scenario during training
+    drones: int = 8
+    seed: int = 100_000  # held-out seeds start here (training seeds are < 100000)
+    scenarios: tuple[str, ...] = ("straight-line", "swap-goal")
+
+
+@dataclass
+class PPOConfig:
+    enabled: bool = False
+    iterations: int = 20
+    worlds: int = 8
+    drones: int = 8
+    horizon_steps: int = 200
+    epochs: int = 4
+    minibatch: int = 4096
+    lr: float = 3e-4
+    gamma: float = 0.99
+    lam: float = 0.95
+    clip: float = 0.2
+    entropy: float = 0.0
+    init_log_std: float = -2.5
+    sbc_stage_after: int = 5  # iterations of nominal reward before the SBC-guided terms
+    critic_hidden: int = 64
+
+
+@dataclass
+class TrainConfig:
+    seed: int = 0
+    device: str = "cpu"
+    hidden: int = 32
+    dagger: DaggerConfig = field(default_factory=DaggerConfig)
+    scenarios: ScenarioConfig = field(default_factory=ScenarioConfig)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    source_path: str | None = None
+
+    def to_dict(self) -> dict:
+        out = dataclasses.asdict(self)
+        out.pop("source_path", None)
+        return _plain(out)
+
+
+def _plain(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    return x
+
+
+SCENARIO_NAMES = ("straight-line", "swap-goal", "hover")
+LOSSES = ("mse", "mse-clip")
+
+
+def _convert(value: Any, tp: Any, where: str, err) -> Any:
+    origin = typing.get_origin(tp)
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise err(where, f"expected a mapping, got {type(value).__name__}")
+        return _build(tp, value, where, err)
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if not isinstance(value, (list, tuple)):
+            raise err(where, f"expected a list, got {value!r}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(v, args[0], f"{where}[{i}]", err) for i, v in enumerate(value))
+        if len(value) != len(args):
+            raise err(where, f"expected a list of {len(args)} values, got {value!r}")
+        return tuple(_convert(v, a, f"{where}[{i}]", err) for i, (v, a) in enumerate(zip(value, args, strict=True)))
+    if origin is dict:
+        kt, vt = typing.get_args(tp)
+        if not isinstance(value, dict):
+            raise err(where, f"expected a mapping, got {value!r}")
+        return {_convert(k, kt, where, err): _convert(v, vt, f"{where}.{k}", err) for k, v in value.items()}
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if value is None:
+            return None
+        return _convert(value, args[0], where, err)
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise err(where, f"expected true or false, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise err(where, f"expected an integer, got {value!r}")
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise err(where, f"expected a number, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise err(where, f"expected a string, got {value!r}")
+        return value
+    return value
+
+
+def _build(cls, data: dict, prefix: str, err):
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls) if f.name != "source_path"}
+    kwargs = {}
+    for key, value in data.items():
+        where = f"{prefix}.{key}" if prefix else str(key)
+        if key not in names:
+            raise err(where, f"unknown key; expected one of {', '.join(sorted(names))}")
+        kwargs[key] = _convert(value, hints[key], where, err)
+    return cls(**kwargs)
+
+
+def _validate(cfg: TrainConfig, err) -> None:
+    d = cfg.dagger
+    positive = {"dagger.iterations": d.iterations, "dagger.worlds": d.worlds, "dagger.drones": d.drones,
+                "dagger.sample_every": d.sample_every, "dagger.epochs": d.epochs, "dagger.batch_size": d.batch_size,
+                "dagger.mix_segment_steps": d.mix_segment_steps, "dagger.batches_per_iteration": d.batches_per_iteration,
+                "dagger.max_samples": d.max_samples, "hidden": cfg.hidden, "evaluation.every": cfg.evaluation.every,
+                "evaluation.worlds": cfg.evaluation.worlds, "evaluation.drones": cfg.evaluation.drones,
+                "ppo.iterations": cfg.ppo.iterations, "ppo.worlds": cfg.ppo.worlds, "ppo.drones": cfg.ppo.drones,
+                "ppo.horizon_steps": cfg.ppo.horizon_steps, "ppo.epochs": cfg.ppo.epochs,
+                "ppo.minibatch": cfg.ppo.minibatch}
+    for key, v in positive.items():
+        if v < 1:
+            raise err(key, f"must be >= 1, got {v}")
+    for key, v in {"dagger.beta0": d.beta0, "dagger.beta_decay": d.beta_decay, "dagger.beta_min": d.beta_min}.items():
+        if not 0.0 <= v <= 1.0:
+            raise err(key, f"must be in [0, 1], got {v}")
+    if not d.lr > 0 or not d.lr_final > 0:
+        raise err("dagger.lr", f"learning rates must be > 0, got {d.lr} and {d.lr_final}")
+    if d.loss not in LOSSES:
+        raise err("dagger.loss", f"expected one of {', '.join(LOSSES)}, got {d.loss!r}")
+    if cfg.device not in ("cpu", "cuda"):
+        raise err("device", f"expected cpu or cuda, got {cfg.device!r}")
+    w = cfg.scenarios.weights
+    for name, v in w.items():
+        if name not in SCENARIO_NAMES:
+            raise err(f"scenarios.weights.{name}", f"unknown scenario; expected one of {', '.join(SCENARIO_NAMES)}")
+        if v < 0:
+            raise err(f"scenarios.weights.{name}", f"must be >= 0, got {v}")
+    if not w or sum(w.values()) <= 0:
+        raise err("scenarios.weights", "needs at least one scenario with a positive weight")
+    for name in cfg.evaluation.scenarios:
+        if name not in SCENARIO_NAMES:
+            raise err("evaluation.scenarios", f"unknown scenario {name!r}; expected one of {', '.join(SCENARIO_NAMES)}")
+    ranges = {f"scenarios.{k}": getattr(cfg.scenarios, k) for k in ("speed_range_mps", "height_range_m", "density_range")}
+    ranges.update({f"randomization.{f.name}": getattr(cfg.randomization, f.name)
+                   for f in dataclasses.fields(RandomizationConfig)})
+    for key, (lo, hi) in ranges.items():
+        if lo > hi:
+            raise err(key, f"range low > high: [{lo}, {hi}]")
+    if not (0 <= cfg.scenarios.density_range[0] and cfg.scenarios.density_range[1] <= 1):
+        raise err("scenarios.density_range", f"must lie in [0, 1], got {cfg.scenarios.density_range}")
+    if cfg.randomization.radio_rate_hz[0] <= 0:
+        raise err("randomization.radio_rate_hz", "rates must be > 0")
+
+
+def config_from_dict(data: dict | None, source: str = "<config>") -> TrainConfig:
+    """Build and validate a `TrainConfig` from a plain mapping (as read from YAML)."""
+
+    def err(key: str, problem: str) -> TrainConfigError:
+        return TrainConfigError(f"{source}: {key}: {problem}")
+
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise TrainConfigError(f"{source}: expected a mapping at the top level, got {type(data).__name__}")
+    cfg = _build(TrainConfig, data, "", err)
+    _validate(cfg, err)
+    cfg.source_path = source
+    return cfg
+
+
+def load_config(path: str | Path) -> TrainConfig:
+    """Load a training config YAML file; raises TrainConfigError naming the file and key."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise TrainConfigError(f"{path}: training config not found")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f":{mark.line + 1}" if mark is not None else ""
+        raise TrainConfigError(f"{path}{line}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    return config_from_dict(data, str(path))

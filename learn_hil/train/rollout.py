@@ -1,0 +1,165 @@
+"""Rollouts for training: scenario sampling, domain randomisation, and DAgger data collection.
+
+`sample_batch` draws one rollout batch (the missions of W worlds, the quadrotor constants and the
+radio model); `collect_dagger` flies it with the expert/student mixture and returns the student's
+observations labelled with the expert's thrusts.
+
+Domain randomisation: the `Simulator` takes ONE `QuadParams` and ONE `RadioConfig` per instance
+(no per-world parameter arrays), so mass, thrust-to-weight, motor lag, sensor noise and the radio
+rate/loss are drawn per rollout batch; scenarios, speeds, heights and obstacle fields per world.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from learn_hil.mission import Drone, Mission, TrajectorySettings, World
+from learn_hil.onboard import layout
+from learn_hil.sim.params import CF21, QuadParams
+from learn_hil.sim.radio import RadioConfig
+from learn_hil.train.config import RandomizationConfig, ScenarioConfig
+
+TRAIN_SEED_LIMIT = 100_000  # training scenario seeds stay below; evaluation seeds start here
+
+
+@dataclass
+class RolloutBatch:
+    """One batch of worlds to fly: missions (W,), constants, radio model, kind, and the sim seed."""
+
+    missions: list[Mission]
+    params: QuadParams
+    radio: RadioConfig
+    kind: str
+    seed: int
+
+
+def hover_mission(n_drones: int, rng: np.random.Generator, seed: int, *, speed_mps: float,
+                  height_m: float) -> Mission:
+    """Drones >= 2.4 m apart take small hops around their start: hover and short-range tracking."""
+    cols = 4
+    rows = int(np.ceil(n_drones / cols))
+    xs = (np.arange(cols) - (cols - 1) / 2) * 2.4
+    ys = (np.arange(rows) - (rows - 1) / 2) * 2.4
+    grid = np.array([(x, y) for y in ys for x in xs])[:n_drones]
+    grid = grid + rng.uniform(-0.2, 0.2, size=grid.shape)
+    fleet = []
+    for i, (x, y) in enumerate(grid):
+        n_wp = int(rng.integers(1, 4))
+        wps = []
+        for _ in range(n_wp):
+            d = rng.uniform(-0.5, 0.5, size=2) * rng.choice([0.2, 1.0])
+            z = float(np.clip(height_m + rng.uniform(-0.3, 0.3), 0.4, 1.3))
+            wps.append((float(x + d[0]), float(y + d[1]), z))
+        fleet.append(Drone(id=i, name=f"cf{i + 1:02d}", uri=None, start_m=(float(x), float(y), 0.0),
+                           start_yaw_rad=0.0, waypoints_m=tuple(wps)))
+    rows_m = 2.4 * rows + 1.0
+    room = (10.4, max(rows_m, 6.0), 3.0)
+    mission = Mission(name=f"hover-{seed}", fleet=tuple(fleet), world=World(room_size_m=room),
+                      trajectory=TrajectorySettings(speed_mps=speed_mps, hover_before_s=0.0))
+    return dataclasses.replace(mission, takeoff=dataclasses.replace(mission.takeoff, height_m=height_m))
+
+
+def scenario_mission(name: str, n_drones: int, seed: int, rng: np.random.Generator, sc: ScenarioConfig) -> Mission:
+    """One world of the paper's randomized design (or a hover world), drawn from `rng`."""
+    from learn_hil.sim.world import make_scenario
+
+    speed = float(np.clip(rng.normal(sc.speed_mean_mps, sc.speed_std_mps), *sc.speed_range_mps))
+    height = float(rng.uniform(*sc.height_range_m))
+    if name == "hover":
+        return hover_mission(n_drones, rng, seed, speed_mps=min(speed, 0.5), height_m=height)
+    density = float(rng.uniform(*sc.density_range))
+    return make_scenario(name, n_drones, seed=seed, height_m=height, speed_mps=speed, density=density)
+
+
+def randomized_params(rng: np.random.Generator, dr: RandomizationConfig) -> QuadParams:
+    noise = float(rng.uniform(*dr.sensor_noise_scale))
+    return dataclasses.replace(
+        CF21, mass_kg=CF21.mass_kg * float(rng.uniform(*dr.mass_scale)),
+        thrust_to_weight=float(rng.uniform(*dr.thrust_to_weight)), motor_tau_s=float(rng.uniform(*dr.motor_tau_s)),
+        pos_noise_m=CF21.pos_noise_m * noise, vel_noise_mps=CF21.vel_noise_mps * noise,
+        gyro_noise_radps=CF21.gyro_noise_radps * noise)
+
+
+def sample_batch(rng: np.random.Generator, n_worlds: int, n_drones: int, sc: ScenarioConfig,
+                 dr: RandomizationConfig) -> RolloutBatch:
+    """A rollout batch: either all hover worlds (neighbors often ablated: what a lone drone sees)
+    or a mix of the paper's scenarios, with the batch's randomised constants and radio."""
+    names = list(sc.weights)
+    w = np.array([sc.weights[k] for k in names], float)
+    kind = str(rng.choice(names, p=w / w.sum()))
+    radio = RadioConfig(rate_hz=float(rng.uniform(*dr.radio_rate_hz)), loss=float(rng.uniform(*dr.radio_loss)))
+    if kind == "hover":
+        kinds = ["hover"] * n_worlds
+        radio = dataclasses.replace(radio, ablate_neighbors=bool(rng.random() < 0.5))
+    else:
+        paper = [k for k in names if k != "hover"]
+        pw = np.array([sc.weights[k] for k in paper], float)
+        kinds = [str(k) for k in rng.choice(paper, size=n_worlds, p=pw / pw.sum())]
+        kind = "paper"
+    missions = [scenario_mission(k, n_drones, int(rng.integers(TRAIN_SEED_LIMIT)), rng, sc) for k in kinds]
+    return RolloutBatch(missions, randomized_params(rng, dr), radio, kind, int(rng.integers(2**31)))
+
+
+@dataclass
+class DaggerData:
+    """Samples of one rollout: obs (M, 62) float32, target (M, 4) float32 = 2 u_expert - 1, and stats."""
+
+    obs: np.ndarray
+    target: np.ndarray
+    stats: dict
+
+
+def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Generator, sample_every: int,
+                   settle_s: float, mix_segment_steps: int, device: str = "cpu",
+                   max_steps: int | None = None) -> DaggerData:
+    """Fly `batch` with the mixture: each drone follows the expert (SBC, privileged) with
+    probability `beta` (re-drawn every `mix_segment_steps` control steps) else the student
+    (the actor on onboard observations). Every `sample_every`-th step the student's observation
+    (exactly what the actor consumed) is stored with the expert's thrusts as the label.
+    Samples of drones lying on the floor (crashed) are dropped.
+    """
+    from learn_hil.control import SBCController
+    from learn_hil.policy.torch_controller import LearnController
+    from learn_hil.sim.simulator import Simulator
+
+    t0 = time.perf_counter()
+    sim = Simulator(batch.missions, seed=batch.seed, params=batch.params, radio=batch.radio)
+    expert = SBCController()
+    expert.reset(sim)
+    student = LearnController(actor=actor, device=device)
+    student.reset(sim)
+    w, n = sim.shape
+    n_steps = int(round((sim.trajectory_duration_s + settle_s) / sim.control_dt_s))
+    if max_steps is not None:
+        n_steps = min(n_steps, int(max_steps))
+    obs_list, tgt_list = [], []
+    use_expert = np.ones((w, n), bool)
+    expert_time = student_time = 0.0
+    for k in range(n_steps):
+        if k % mix_segment_steps == 0:
+            use_expert = rng.random((w, n)) < beta
+        ts = time.perf_counter()
+        u_student = student.act(sim) if beta < 1.0 or k % sample_every == 0 else None
+        te = time.perf_counter()
+        u_expert = expert.act(sim)
+        expert_time += time.perf_counter() - te
+        student_time += te - ts
+        if k % sample_every == 0:
+            keep = ~sim.contacts.crashed.reshape(-1)
+            obs_list.append(student.last_observation.reshape(-1, layout.OBS_DIM)[keep])
+            tgt_list.append((2.0 * u_expert.reshape(-1, 4) - 1.0).astype(np.float32)[keep])
+        u = u_expert if u_student is None else np.where(use_expert[..., None], u_expert, u_student)
+        sim.step(u)
+    obs = np.concatenate(obs_list).astype(np.float32)
+    tgt = np.concatenate(tgt_list).astype(np.float32)
+    wall = time.perf_counter() - t0
+    stats = {"kind": batch.kind, "beta": beta, "steps": n_steps, "drone_steps": n_steps * w * n,
+             "samples": len(obs), "wall_s": wall, "drone_steps_per_s": n_steps * w * n / wall,
+             "expert_s": expert_time, "student_s": student_time,
+             "qq": float((sim.contacts.qq_collisions > 0).mean()), "qo": float((sim.contacts.qo_collisions > 0).mean()),
+             "crashed": float(sim.contacts.crashed.mean()), "qp_infeasible": int(expert.infeasible_count)}
+    return DaggerData(obs, tgt, stats)

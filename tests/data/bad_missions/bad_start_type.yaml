@@ -1,0 +1,6 @@
+schema_version: 1
+name: bad
+fleet:
+  - id: 1
+    start: [0.0, 0.0, "a"]
+    goal: [1.0, 1.0, 1.0]

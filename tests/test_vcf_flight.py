@@ -1,0 +1,113 @@
+"""The virtual fleet with the real simulator, flown through the real cflib over UDP."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from learn_hil.mission import Drone, Mission, Takeoff, TrajectorySettings
+from learn_hil.vcf import VirtualFleet
+from learn_hil.vcf.testing import close, connect, upload_trajectory
+
+pytest.importorskip("cflib")
+from test_vcf_protocol import free_base_port  # noqa: E402
+
+
+def small_mission() -> Mission:
+    fleet = (Drone(1, "cf01", None, (0.0, 0.0, 0.0), 0.0, ((0.6, 0.0, 0.5),)),
+             Drone(2, "cf02", None, (0.0, 1.0, 0.0), 0.0, ((0.6, 1.0, 0.5),)))
+    return Mission(name="vcf-flight", fleet=fleet, takeoff=Takeoff(height_m=0.5, duration_s=1.0),
+                   trajectory=TrajectorySettings(speed_mps=0.6, hover_before_s=0.0, hover_after_s=0.0))
+
+
+@pytest.fixture(scope="module")
+def flown():
+    """Upload, take off, fly the trajectory, land: everything the tests below look at."""
+    from cflib.crazyflie.log import LogConfig
+
+    from learn_hil.trajectory import pack_poly4d, plan_mission
+
+    m = small_mission()
+    trajs = plan_mission(m)
+    out: dict = {"log": [], "readback": []}
+    with VirtualFleet(m, base_port=free_base_port(2), controller="sbc") as fleet:
+        cfs = [connect(u, timeout_s=10) for u in fleet.uris]
+        try:
+            lc = LogConfig("fast", period_in_ms=10)
+            for v in ("stateEstimate.x", "stateEstimate.z", "learnInfo.step", "pm.vbat"):
+                lc.add_variable(v)
+            lc.data_received_cb.add_callback(lambda ts, data, _c: out["log"].append((ts, data)))
+            cfs[0].log.add_config(lc)
+            lc.start()
+            for d, cf in zip(m.fleet, cfs, strict=True):
+                data = pack_poly4d(trajs[d.id])
+                out["readback"].append(upload_trajectory(cf, data))
+                cf.high_level_commander.define_trajectory(1, 0, len(data) // 132)
+            for cf in cfs:
+                cf.high_level_commander.takeoff(0.5, 1.0)
+            time.sleep(1.3)
+            out["after_takeoff"] = fleet.positions()
+            for cf in cfs:
+                cf.high_level_commander.start_trajectory(1, 1.0, relative_position=False)
+            time.sleep(max(t.total_duration_s for t in trajs.values()) + 0.4)
+            out["after_trajectory"] = fleet.positions()
+            for cf in cfs:
+                cf.high_level_commander.land(0.0, 1.0)
+            time.sleep(1.4)
+            lc.stop()
+            out["landed"] = fleet.positions()
+            out["collisions"] = fleet.world.collisions()
+            out["status"] = fleet.status()
+            out["errors"] = [d.hlc.errors for d in fleet.drones]
+        finally:
+            for cf in cfs:
+                close(cf)
+    out["goals"] = np.array([d.goal_m for d in m.fleet])
+    return out
+
+
+def test_upload_read_back(flown):
+    assert flown["readback"] == [True, True]
+
+
+def test_takeoff_trajectory_land_ends_at_goal(flown):
+    assert np.all(np.abs(flown["after_takeoff"][:, 2] - 0.5) < 0.1)
+    err = np.linalg.norm(flown["after_trajectory"] - flown["goals"], axis=1)
+    assert np.all(err < 0.1), err
+    landed = flown["landed"]
+    assert np.all(landed[:, 2] < 0.03)
+    assert np.all(np.linalg.norm(landed[:, :2] - flown["goals"][:, :2], axis=1) < 0.1)
+    assert flown["collisions"]["crashed"] == [0, 0] and flown["collisions"]["quad_quad"] == [0, 0]
+    assert flown["errors"] == [[], []]
+
+
+def test_log_100hz_through_cflib(flown):
+    log = flown["log"]
+    ts = np.array([t for t, _ in log])
+    assert len(log) > 300
+    gaps = np.diff(ts)
+    assert np.median(gaps) == 10 and np.mean(gaps == 10) > 0.97  # every tick, nothing lost
+    steps = np.array([d["learnInfo.step"] for _, d in log])
+    assert np.all(steps * 10 == ts)  # one snapshot per packet
+    span_s = (ts[-1] - ts[0]) / 1000
+    assert abs(len(log) / span_s - 100) < 5
+
+
+def test_silent_drone_stops_answering():
+    m = small_mission()
+    with VirtualFleet(m, base_port=free_base_port(2), controller="tracking") as fleet:
+        cf = connect(fleet.uris[1], timeout_s=10)
+        lost = threading.Event()
+        cf.connection_lost.add_callback(lambda *_: lost.set())
+        cf.high_level_commander.takeoff(0.5, 1.0)
+        time.sleep(0.2)
+        fleet.inject(1, "silent")
+        time.sleep(1.5)
+        # the link is dead to cflib (no ICMP either), the drone keeps its plan (firmware behaviour)
+        assert fleet.drones[1].rx_packets > 0 and not fleet.drones[1].blocks.blocks
+        assert fleet.positions()[1, 2] > 0.4
+        assert fleet.drones[1].supervisor.bitfield() & (1 << 4)  # still flying
+        close(cf)
