@@ -53,7 +53,7 @@ def test_connect_params_and_upload_with_read_back(servers, tmp_path):
             assert float(got[0]["learn.thrustOff"]) == pytest.approx(0.25)
             assert drones[2].params["learn.thrustOff"] == pytest.approx(0.25)
             packed = _packed(seed=1 if attempt == "cold" else 2)
-            run_parallel(states, lambda s: upload_trajectory(s.link, packed, timeout_s=3.0), timeout_s=5.0,
+            run_parallel(states, lambda s, p=packed: upload_trajectory(s.link, p, timeout_s=3.0), timeout_s=5.0,
                          what="upload")
             assert drones[1].memory.snapshot(0, len(packed.data)) == packed.data
         finally:

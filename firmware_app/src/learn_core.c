@@ -72,7 +72,29 @@ static void matvecBlocked(const float *w, const float *b, const float *x, int n_
   for (int o = 0; o < n_out; o += LEARN_BLOCK_ROWS) {
     const float *wb = w + (size_t)o * (size_t)n_in;
     float a0 = 0.0f, a1 = 0.0f, a2 = 0.0f, a3 = 0.0f, a4 = 0.0f, a5 = 0.0f, a6 = 0.0f, a7 = 0.0f;
-    for (int i = 0; i < n_in; i++) {
+    int i = 0;
+    for (; i + 2 <= n_in; i += 2) { /* two inputs per iteration: less loop overhead */
+      const float xi = x[i];
+      const float xj = x[i + 1];
+      a0 = LEARN_FMA(wb[0], xi, a0);
+      a1 = LEARN_FMA(wb[1], xi, a1);
+      a2 = LEARN_FMA(wb[2], xi, a2);
+      a3 = LEARN_FMA(wb[3], xi, a3);
+      a4 = LEARN_FMA(wb[4], xi, a4);
+      a5 = LEARN_FMA(wb[5], xi, a5);
+      a6 = LEARN_FMA(wb[6], xi, a6);
+      a7 = LEARN_FMA(wb[7], xi, a7);
+      a0 = LEARN_FMA(wb[8], xj, a0);
+      a1 = LEARN_FMA(wb[9], xj, a1);
+      a2 = LEARN_FMA(wb[10], xj, a2);
+      a3 = LEARN_FMA(wb[11], xj, a3);
+      a4 = LEARN_FMA(wb[12], xj, a4);
+      a5 = LEARN_FMA(wb[13], xj, a5);
+      a6 = LEARN_FMA(wb[14], xj, a6);
+      a7 = LEARN_FMA(wb[15], xj, a7);
+      wb += 2 * LEARN_BLOCK_ROWS;
+    }
+    if (i < n_in) {
       const float xi = x[i];
       a0 = LEARN_FMA(wb[0], xi, a0);
       a1 = LEARN_FMA(wb[1], xi, a1);
@@ -82,7 +104,6 @@ static void matvecBlocked(const float *w, const float *b, const float *x, int n_
       a5 = LEARN_FMA(wb[5], xi, a5);
       a6 = LEARN_FMA(wb[6], xi, a6);
       a7 = LEARN_FMA(wb[7], xi, a7);
-      wb += LEARN_BLOCK_ROWS;
     }
     float *yo = &y[o];
     yo[0] = a0;

@@ -48,7 +48,10 @@ def main(argv: list[str] | None = None) -> None:
     """Entry point: user mistakes become one line on stderr and exit code 2."""
     app = build_app()
     try:
-        app(args=argv, standalone_mode=False)
+        code = app(args=argv, standalone_mode=False)
+        # In non-standalone mode click returns the code of a typer.Exit instead of exiting.
+        if isinstance(code, int) and code != 0:
+            sys.exit(code)
     except LearnHilError as exc:
         print(f"learn-hil: error: {exc}", file=sys.stderr)
         sys.exit(exc.exit_code)

@@ -125,7 +125,7 @@ def bench_connect(n: int, *, timeout_s: float = 60.0) -> dict:
             "speedup_cold": base / cold, "speedup_cached": base / warm}
 
 
-def bench_flight(n: int, fly_s: float) -> dict:
+def bench_flight(n: int, fly_s: float, *, budget_packets_s: float = VIRTUAL_BUDGET_PACKETS_S) -> dict:
     from learn_hil.vcf import VirtualFleet
 
     mission = grid_mission(n)
@@ -134,7 +134,7 @@ def bench_flight(n: int, fly_s: float) -> dict:
         try:
             states = [DroneState(link, d) for link, d in zip(links, mission.fleet, strict=True)]
             plan = plan_log_blocks(mission.telemetry.groups, mission.telemetry.rate_hz, n_drones=n,
-                                   budget_packets_s=VIRTUAL_BUDGET_PACKETS_S, available=links[0].log_toc_names())
+                                   budget_packets_s=budget_packets_s, available=links[0].log_toc_names())
             stamps: dict[tuple[int, str], list[tuple[float, int]]] = {}
             lock = threading.Lock()
 

@@ -9,9 +9,10 @@ and the virtual fleet shares two CPU cores with cflib. So the rate is chosen fro
 
 rounded down to a 10 ms period. Default budgets (total, all drones together):
 `RADIO_BUDGET_PACKETS_S` = 800 per radio, `VIRTUAL_BUDGET_PACKETS_S` = 6000 on the loopback
-(measured in `learn-hil bench fleet`: beyond that the single process running 24 virtual drones
-and cflib falls behind). With every group (15 app blocks + 1 monitor block) that is 100 Hz for
-up to 3 virtual drones and 15 Hz for 24; a mission that wants more asks for fewer groups.
+(`learn-hil bench fleet`: 24 drones x 13 blocks at 16.7 Hz lost no log packet). All six groups
+plus the monitor variables pack into 13 blocks (first-fit decreasing, <= 9 variables per block
+because cflib's CREATE packet holds 9 ops): 100 Hz for up to 4 virtual drones, 50 Hz for 8,
+16.7 Hz for 24; a mission that wants more asks for fewer groups.
 
 Every block of one drone runs at the same period, so the drone stamps them with the same
 millisecond: `SampleAssembler` joins the blocks of one timestamp into one row and hands rows to

@@ -243,7 +243,8 @@ class GoalCache:
         self.chunk = chunk
         m = len(batch.total_s)
         self.m = m
-        self.tiled = TrajectoryBatch(np.tile(batch.dcoeffs, (chunk, 1, 1, 1, 1)), np.tile(batch.starts_s, (chunk, 1)),
+        reps = (chunk,) + (1,) * (batch.dcoeffs.ndim - 1)
+        self.tiled = TrajectoryBatch(np.tile(batch.dcoeffs, reps), np.tile(batch.starts_s, (chunk, 1)),
                                      np.tile(batch.total_s, chunk), np.tile(batch.n_pieces, chunk))
         self.end_step = int(np.ceil(np.max(batch.total_s) / control_dt_s)) + 1
         self.final = batch.goal(batch.total_s.copy())

@@ -31,7 +31,12 @@ def default_log_path(mission_name: str, out_dir: str | Path = "logs") -> Path:
     """logs/<utc>_<mission>.mcap"""
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in mission_name) or "flight"
-    return Path(out_dir) / f"{stamp}_{safe}.mcap"
+    path = Path(out_dir) / f"{stamp}_{safe}.mcap"
+    n = 1
+    while path.exists():  # two flights in the same second never overwrite each other
+        n += 1
+        path = Path(out_dir) / f"{stamp}_{safe}_{n}.mcap"
+    return path
 
 
 def software_versions() -> dict[str, str]:

@@ -104,6 +104,34 @@ def sample_batch(rng: np.random.Generator, n_worlds: int, n_drones: int, sc: Sce
     return RolloutBatch(missions, randomized_params(rng, dr), radio, kind, int(rng.integers(2**31)))
 
 
+class FastStudent:
+    """The actor on `sim.observe()`, one full forward per control step.
+
+    Equivalent to `LearnController` with its asynchronous encoder cache (and no ToF filter): the
+    simulator holds `tof_m` between ToF frames and `neighbor_obs` between table changes, so
+    re-encoding the held inputs gives the same embeddings. `last_observation` (W, N, 62).
+    """
+
+    def __init__(self, actor, device: str = "cpu"):
+        import torch
+
+        self.torch = torch
+        self.actor = actor.to(device).eval()
+        self.device = device
+        self.last_observation: np.ndarray | None = None
+
+    def act(self, sim) -> np.ndarray:
+        from learn_hil.onboard.observation import build_observation
+
+        o = sim.observe()
+        obs = build_observation(o["estimate"], o["goal"], o["neighbor_obs"], o["tof_m"])
+        self.last_observation = obs
+        with self.torch.no_grad():
+            raw, _ = self.actor(self.torch.from_numpy(obs.reshape(-1, layout.OBS_DIM)).to(self.device))
+        u = 0.5 * (np.clip(raw.cpu().numpy(), -1.0, 1.0) + 1.0)
+        return u.reshape(obs.shape[:-1] + (4,))
+
+
 @dataclass
 class DaggerData:
     """Samples of one rollout: obs (M, 62) float32, target (M, 4) float32 = 2 u_expert - 1, and stats."""
@@ -123,15 +151,13 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
     Samples of drones lying on the floor (crashed) are dropped.
     """
     from learn_hil.control import SBCController
-    from learn_hil.policy.torch_controller import LearnController
     from learn_hil.sim.simulator import Simulator
 
     t0 = time.perf_counter()
     sim = Simulator(batch.missions, seed=batch.seed, params=batch.params, radio=batch.radio)
     expert = SBCController()
     expert.reset(sim)
-    student = LearnController(actor=actor, device=device)
-    student.reset(sim)
+    student = FastStudent(actor, device)
     w, n = sim.shape
     n_steps = int(round((sim.trajectory_duration_s + settle_s) / sim.control_dt_s))
     if max_steps is not None:

@@ -26,25 +26,30 @@ def flat_outputs(acc_mps2: np.ndarray, jerk_mps3: np.ndarray, yaw_rad: np.ndarra
     jerk = np.asarray(jerk_mps3, dtype=float)
     yaw = np.asarray(yaw_rad, dtype=float)
     yaw_rate = np.asarray(yaw_rate_radps, dtype=float)
-    thrust = acc.copy()
-    thrust[..., 2] += GRAVITY_MPS2
-    thrust_norm = np.linalg.norm(thrust, axis=-1)
-    thrust_norm = np.maximum(thrust_norm, 1e-6)  # free fall: attitude undefined, keep finite
-    z_b = thrust / thrust_norm[..., None]
+    # Written out per component: np.cross and stacked norms cost more than the arithmetic here,
+    # and this runs at every simulator control step for every drone.
+    tx, ty, tz = acc[..., 0], acc[..., 1], acc[..., 2] + GRAVITY_MPS2
+    thrust_norm = np.maximum(np.sqrt(tx * tx + ty * ty + tz * tz), 1e-6)  # free fall: keep finite
+    zx, zy, zz = tx / thrust_norm, ty / thrust_norm, tz / thrust_norm
     cos_yaw, sin_yaw = np.cos(yaw), np.sin(yaw)
-    zeros = np.zeros_like(cos_yaw)
-    x_c = np.stack([cos_yaw, sin_yaw, zeros], axis=-1)
-    y_c = np.stack([-sin_yaw, cos_yaw, zeros], axis=-1)
-    y_b = np.cross(z_b, x_c)
-    y_b /= np.maximum(np.linalg.norm(y_b, axis=-1), 1e-9)[..., None]
-    x_b = np.cross(y_b, z_b)
-    rot = np.stack([x_b, y_b, z_b], axis=-1)
-    omega_x = -np.sum(jerk * y_b, axis=-1) / thrust_norm
-    omega_y = np.sum(jerk * x_b, axis=-1) / thrust_norm
-    denom = np.sum(x_b * x_c, axis=-1)
+    # y_b = z_b x x_c / |.| with x_c = (cos, sin, 0)
+    yx, yy, yz = -zz * sin_yaw, zz * cos_yaw, zx * sin_yaw - zy * cos_yaw
+    y_norm = np.maximum(np.sqrt(yx * yx + yy * yy + yz * yz), 1e-9)
+    yx, yy, yz = yx / y_norm, yy / y_norm, yz / y_norm
+    # x_b = y_b x z_b
+    xx, xy, xz = yy * zz - yz * zy, yz * zx - yx * zz, yx * zy - yy * zx
+    rot = np.empty(acc.shape[:-1] + (3, 3))
+    rot[..., 0, 0], rot[..., 1, 0], rot[..., 2, 0] = xx, xy, xz
+    rot[..., 0, 1], rot[..., 1, 1], rot[..., 2, 1] = yx, yy, yz
+    rot[..., 0, 2], rot[..., 1, 2], rot[..., 2, 2] = zx, zy, zz
+    jx, jy, jz = jerk[..., 0], jerk[..., 1], jerk[..., 2]
+    omega = np.empty(acc.shape[:-1] + (3,))
+    omega_x = -(jx * yx + jy * yy + jz * yz) / thrust_norm
+    omega[..., 0] = omega_x
+    omega[..., 1] = (jx * xx + jy * xy + jz * xz) / thrust_norm
+    denom = xx * cos_yaw + xy * sin_yaw  # x_b . x_c
     denom = np.where(np.abs(denom) < 1e-9, 1e-9, denom)
-    omega_z = (omega_x * np.sum(z_b * x_c, axis=-1) + yaw_rate * np.sum(y_b * y_c, axis=-1)) / denom
-    omega = np.stack([omega_x, omega_y, omega_z], axis=-1)
+    omega[..., 2] = (omega_x * (zx * cos_yaw + zy * sin_yaw) + yaw_rate * (-yx * sin_yaw + yy * cos_yaw)) / denom
     return rot, omega
 
 
@@ -54,5 +59,8 @@ def goal_from_derivatives(derivs: np.ndarray) -> np.ndarray:
     derivs: (..., 4, 4) indexed [derivative, axis]. Returns (..., 13): p, v, a, omega_body, yaw.
     """
     _, omega = flat_outputs(derivs[..., 2, :3], derivs[..., 3, :3], derivs[..., 0, 3], derivs[..., 1, 3])
-    return np.concatenate([derivs[..., 0, :3], derivs[..., 1, :3], derivs[..., 2, :3], omega,
-                           derivs[..., 0, 3:4]], axis=-1)
+    goal = np.empty(derivs.shape[:-2] + (13,))
+    goal[..., 0:9] = derivs[..., 0:3, 0:3].reshape(derivs.shape[:-2] + (9,))
+    goal[..., 9:12] = omega
+    goal[..., 12] = derivs[..., 0, 3]
+    return goal

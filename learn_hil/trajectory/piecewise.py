@@ -141,7 +141,7 @@ class PiecewisePolynomial:
 class TrajectoryBatch:
     """Many trajectories evaluated at once (padded arrays, no Python loop over trajectories).
 
-    Attributes: `dcoeffs` (n_traj, max_pieces, 4 derivatives, 4 axes, 8), `starts_s`
+    Attributes: `dcoeffs` (n_traj, max_pieces, 4 derivatives x 4 axes = 16, 8), `starts_s`
     (n_traj, max_pieces) with +inf for padding, `total_s` (n_traj,), `n_pieces` (n_traj,).
     """
 
@@ -152,7 +152,7 @@ class TrajectoryBatch:
         self.total_s = total_s
         self.n_pieces = n_pieces
         self._rows = np.arange(len(total_s))
-        self._powers = np.arange(N_COEFFS)
+        self._flat_dcoeffs = dcoeffs.reshape(-1, *dcoeffs.shape[2:])
 
     @classmethod
     def stack(cls, trajs: list[PiecewisePolynomial]) -> TrajectoryBatch:
@@ -160,10 +160,10 @@ class TrajectoryBatch:
             raise TrajectoryError("TrajectoryBatch.stack needs at least one trajectory")
         n = len(trajs)
         max_pieces = max(t.n_pieces for t in trajs)
-        dcoeffs = np.zeros((n, max_pieces, 4, N_AXES, N_COEFFS))
+        dcoeffs = np.zeros((n, max_pieces, 4 * N_AXES, N_COEFFS))
         starts = np.full((n, max_pieces), np.inf)
         for i, traj in enumerate(trajs):
-            dcoeffs[i, : traj.n_pieces] = traj._derivs()[:, :4]
+            dcoeffs[i, : traj.n_pieces] = traj._derivs()[:, :4].reshape(traj.n_pieces, 4 * N_AXES, N_COEFFS)
             starts[i, : traj.n_pieces] = traj.starts_s
         total = np.array([t.total_duration_s for t in trajs])
         n_pieces = np.array([t.n_pieces for t in trajs])
@@ -177,10 +177,14 @@ class TrajectoryBatch:
         t = np.clip(np.broadcast_to(np.asarray(t_s, dtype=float), self.total_s.shape), 0.0, self.total_s)
         idx = np.count_nonzero(self.starts_s <= t[:, None], axis=1) - 1
         idx = np.clip(idx, 0, self.n_pieces - 1)
-        local = t - self.starts_s[self._rows, idx]
-        powers = local[:, None] ** self._powers  # (n, 8)
-        dc = self.dcoeffs[self._rows, idx]  # (n, 4, 4, 8)
-        return np.einsum("ndak,nk->nda", dc, powers)
+        flat = self._rows * self.dcoeffs.shape[1] + idx
+        local = t - self.starts_s.reshape(-1)[flat]
+        powers = np.empty((len(t), N_COEFFS))
+        powers[:, 0] = 1.0
+        for k in range(1, N_COEFFS):  # repeated products: much cheaper than a float power
+            np.multiply(powers[:, k - 1], local, out=powers[:, k])
+        dc = np.take(self._flat_dcoeffs, flat, axis=0)  # (n, 16, 8): derivative-major, then axis
+        return np.matmul(dc, powers[:, :, None]).reshape(len(t), 4, N_AXES)
 
     def goal(self, t_s: np.ndarray) -> np.ndarray:
         """The 13-value goal of every trajectory at its own time: t_s (n_traj,) -> (n_traj, 13)."""

@@ -37,10 +37,12 @@ def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port:
     cache = tempfile.mkdtemp(prefix="vcf-toc-")
     with VirtualFleet(mission, base_port=base_port, controller=controller) as fleet:
         out["controller"] = fleet.controller
-        connect(fleet.uris[0], cache_dir=cache).close_link()  # fills the TOC cache
+        t0 = time.perf_counter()
+        first = connect(fleet.uris[0], cache_dir=cache)  # fills the TOC cache
+        out["connect_one_cold_s"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         with ThreadPoolExecutor(max_workers=min(n, 32)) as ex:
-            cfs = list(ex.map(lambda u: connect(u, cache_dir=cache, timeout_s=20), fleet.uris))
+            cfs = [first] + list(ex.map(lambda u: connect(u, cache_dir=cache, timeout_s=20), fleet.uris[1:]))
         out["connect_all_cached_s"] = time.perf_counter() - t0
         counts = [0] * n
         lock = threading.Lock()

@@ -92,6 +92,7 @@ class VirtualDrone:
         self.app_handler: Callable[[bytes], bytes | None] = lambda data: data  # echo
         self.console_lines: list[str] = []
         self.version_answers = 0
+        self.lowlevel_new = False  # a low-level setpoint arrived: stop the HL commander (firmware)
 
     # --- outboxes ------------------------------------------------------------------------------
     def _due(self) -> float:
@@ -170,6 +171,7 @@ class VirtualDrone:
         elif port == crtp.COMMANDER and ch == 0:
             roll, pitch, yawrate, thrust = struct.unpack_from("<fffH", data)
             self.lowlevel = ("rpyt", (roll, pitch, yawrate, float(thrust)), time.monotonic())
+            self.lowlevel_new = True
         elif port == crtp.GENERIC_SETPOINT:
             self._generic_setpoint(ch, data)
         if reply is not None:
@@ -243,6 +245,7 @@ class VirtualDrone:
             return
         kind, body = data[0], data[1:]
         now = time.monotonic()
+        self.lowlevel_new = True
         if kind == 0:
             self.lowlevel = ("stop", (), now)
         elif kind == 7:
@@ -288,9 +291,11 @@ class VirtualDrone:
         self.hlc.update(t_s)
         motors = self.supervisor.motors_allowed() and self.params["commander.enHighLevel"] != 0
         ll = self.lowlevel
-        if ll is not None:
+        if self.lowlevel_new:
+            self.lowlevel_new = False
             if self.hlc.active():
                 self.hlc._stop(t_s)
+        if ll is not None:
             if now - ll[2] > SETPOINT_SHUTDOWN_S:
                 self.lowlevel = None
                 return False, self._hold_goal(est_pos, est_yaw)

@@ -37,7 +37,15 @@ class SimWorld:
         from learn_hil.sim.dynamics import RigidBodyState
         from learn_hil.sim.simulator import Simulator
 
-        self.sim = Simulator(mission, seed=seed, dt_s=layout.SIM_DT_S, control_every=2)
+        from learn_hil.trajectory import PiecewisePolynomial
+
+        hover = {}
+        for d in mission.fleet:  # the simulator's own goals are unused: the HL commander sets them
+            c = np.zeros((1, 4, 8))
+            c[0, :3, 0], c[0, 3, 0] = d.start_m, d.start_yaw_rad
+            hover[d.id] = PiecewisePolynomial(c, np.array([1.0]))
+        self.sim = Simulator(mission, seed=seed, dt_s=layout.SIM_DT_S, control_every=2,
+                             trajectories=[hover])
         self.n = self.sim.n_drones
         self.ids = np.array([d.id for d in mission.fleet])
         self.params = self.sim.params

@@ -1,0 +1,171 @@
+"""Stage 1: imitation of the SBC expert with DAgger.
+
+Iteration i flies rollout batches with the mixture (expert with probability beta_i, beta_0 = 1:
+pure expert; then beta_i = beta0 * decay**i), labels every visited student observation with the
+expert's thrusts, aggregates everything into one dataset, re-fits the observation normalisation
+(`RunningNormalizer`, stored in the actor) and trains the actor on the whole aggregate.
+
+Loss ("mse-clip", default): the squared error between the raw output a (B, 4) and the target
+t = 2 u_expert - 1, except where the target is saturated (t = +-1): there any a beyond the
+bound gives the same flown thrust (u = 0.5 (clip(a) + 1)), so only a on the wrong side of the
+bound is penalised. "mse" is the plain squared error on a.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from learn_hil.onboard import layout
+from learn_hil.train.config import TrainConfig
+from learn_hil.train.rollout import collect_dagger, sample_batch
+
+SATURATION = 1.0 - 1e-6
+
+
+def imitation_loss(raw, target, kind: str = "mse-clip"):
+    """Mean loss over (B, 4): see the module docstring."""
+    import torch
+
+    if kind == "mse":
+        return torch.mean((raw - target) ** 2)
+    err = raw - target
+    hi = target >= SATURATION
+    lo = target <= -SATURATION
+    err = torch.where(hi, torch.clamp(err, max=0.0), err)
+    err = torch.where(lo, torch.clamp(err, min=0.0), err)
+    return torch.mean(err**2)
+
+
+def beta_schedule(iteration: int, beta0: float, decay: float, beta_min: float = 0.0) -> float:
+    """Expert probability of iteration `iteration` (0: beta0, typically 1 = pure expert)."""
+    if iteration == 0:
+        return beta0
+    return max(beta_min, beta0 * decay**iteration)
+
+
+@dataclass
+class Dataset:
+    """Aggregated samples, capped at `max_samples` (the oldest dropped first)."""
+
+    max_samples: int
+    obs: list[np.ndarray] = field(default_factory=list)
+    target: list[np.ndarray] = field(default_factory=list)
+
+    def add(self, obs: np.ndarray, target: np.ndarray) -> None:
+        self.obs.append(obs)
+        self.target.append(target)
+        while len(self) > self.max_samples and len(self.obs) > 1:
+            self.obs.pop(0)
+            self.target.pop(0)
+
+    def __len__(self) -> int:
+        return int(sum(len(o) for o in self.obs))
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.concatenate(self.obs), np.concatenate(self.target)
+
+
+def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: int, lr: float,
+        weight_decay: float, loss_kind: str, rng: np.random.Generator, device: str = "cpu",
+        optimizer=None) -> tuple[list[float], object]:
+    """Train `actor` on (obs (M, 62), target (M, 4)); returns (mean loss per epoch, optimizer)."""
+    import torch
+
+    actor.train()
+    if optimizer is None:
+        optimizer = torch.optim.Adam(actor.parameters(), lr=lr, weight_decay=weight_decay)
+    for group in optimizer.param_groups:
+        group["lr"] = lr
+    x_all = torch.from_numpy(obs).to(device)
+    y_all = torch.from_numpy(target).to(device)
+    m = len(obs)
+    losses = []
+    for _ in range(epochs):
+        perm = torch.from_numpy(rng.permutation(m)).to(device)
+        total, count = 0.0, 0
+        for start in range(0, m, batch_size):
+            idx = perm[start:start + batch_size]
+            raw, _ = actor(x_all[idx])
+            loss = imitation_loss(raw, y_all[idx], loss_kind)
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
+            optimizer.step()
+            total += float(loss) * len(idx)
+            count += len(idx)
+        losses.append(total / max(count, 1))
+    actor.eval()
+    return losses, optimizer
+
+
+def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device: str = "cpu") -> float:
+    import torch
+
+    with torch.no_grad():
+        raw, _ = actor(torch.from_numpy(obs).to(device))
+        return float(imitation_loss(raw, torch.from_numpy(target).to(device), loss_kind))
+
+
+def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
+               on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None) -> dict:
+    """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
+    curves); `max_steps` caps the control steps of each rollout (tests). Returns a summary."""
+    from learn_hil.policy.normalization import RunningNormalizer
+
+    d = cfg.dagger
+    rng = np.random.default_rng(cfg.seed)
+    data = Dataset(d.max_samples)
+    normalizer = RunningNormalizer(layout.OBS_DIM)
+    optimizer = None
+    history = []
+    t_start = time.perf_counter()
+    for it in range(d.iterations):
+        beta = beta_schedule(it, d.beta0, d.beta_decay, d.beta_min)
+        t_it = time.perf_counter()
+        roll_stats = []
+        fresh_obs, fresh_tgt = [], []
+        for _ in range(d.batches_per_iteration):
+            batch = sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization)
+            got = collect_dagger(actor, batch, beta=beta, rng=rng, sample_every=d.sample_every, settle_s=d.settle_s,
+                                 mix_segment_steps=d.mix_segment_steps, device=device, max_steps=max_steps)
+            data.add(got.obs, got.target)
+            normalizer.update(got.obs)
+            fresh_obs.append(got.obs)
+            fresh_tgt.append(got.target)
+            roll_stats.append(got.stats)
+            if on_batch is not None:
+                on_batch(got.stats)
+        # loss of the current policy on the states it (and the mixture) just visited: DAgger's on-policy error
+        normalizer.apply_to(actor)
+        new_obs, new_tgt = np.concatenate(fresh_obs), np.concatenate(fresh_tgt)
+        loss_before = eval_loss(actor, new_obs, new_tgt, d.loss, device)
+        frac = it / max(d.iterations - 1, 1)
+        lr = math.exp(math.log(d.lr) + frac * (math.log(d.lr_final) - math.log(d.lr)))
+        obs, tgt = data.arrays()
+        t_fit = time.perf_counter()
+        losses, optimizer = fit(actor, obs, tgt, epochs=d.epochs, batch_size=d.batch_size, lr=lr,
+                                weight_decay=d.weight_decay, loss_kind=d.loss, rng=rng, device=device,
+                                optimizer=optimizer)
+        fit_s = time.perf_counter() - t_fit
+        roll_s = sum(s["wall_s"] for s in roll_stats)
+        drone_steps = sum(s["drone_steps"] for s in roll_stats)
+        record = {
+            "stage": "dagger", "iteration": it, "beta": beta, "lr": lr, "samples_new": len(new_obs),
+            "dataset": len(obs), "loss_new_before": loss_before, "loss_first_epoch": losses[0],
+            "loss": losses[-1], "rollout_s": roll_s, "fit_s": fit_s, "iteration_s": time.perf_counter() - t_it,
+            "elapsed_s": time.perf_counter() - t_start, "drone_steps_per_s": drone_steps / max(roll_s, 1e-9),
+            "samples_per_s": len(new_obs) / max(roll_s, 1e-9),
+            "rollout_qq": float(np.mean([s["qq"] for s in roll_stats])),
+            "rollout_qo": float(np.mean([s["qo"] for s in roll_stats])),
+            "rollout_crashed": float(np.mean([s["crashed"] for s in roll_stats])),
+            "kinds": "+".join(s["kind"] for s in roll_stats),
+        }
+        history.append(record)
+        if on_iteration is not None:
+            on_iteration(record)
+    return {"history": history, "normalizer": normalizer.state_dict(), "samples": len(data)}
