@@ -16,7 +16,7 @@ BOX = 2.0
 def brute_force_qp(a_des: np.ndarray, g: np.ndarray, b: np.ndarray, box: float) -> np.ndarray | None:
     """Exact minimiser of |a - a_des|^2 s.t. g a <= b, |a| <= box by enumerating active sets (<= 3)."""
     eye = np.eye(3)
-    rows = list(zip(g, b)) + [(eye[i], box) for i in range(3)] + [(-eye[i], box) for i in range(3)]
+    rows = list(zip(g, b, strict=True)) + [(eye[i], box) for i in range(3)] + [(-eye[i], box) for i in range(3)]
     best: tuple[float, np.ndarray] | None = None
     for k in range(4):
         for subset in itertools.combinations(range(len(rows)), k):
@@ -118,7 +118,7 @@ def test_pair_barrier_derivative_matches_finite_difference():
             continue
         v_i, v_j, a_i, a_j = (rng.normal(0, 0.7, 3) for _ in range(4))
 
-        def h_of(t):
+        def h_of(t, p_i=p_i, v_i=v_i, a_i=a_i, p_j=p_j, v_j=v_j, a_j=a_j):
             dp = (p_i + v_i * t + 0.5 * a_i * t * t) - (p_j + v_j * t + 0.5 * a_j * t * t)
             dv = (v_i + a_i * t) - (v_j + a_j * t)
             d = np.linalg.norm(dp)

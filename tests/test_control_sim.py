@@ -18,7 +18,7 @@ D_S = SBCConfig().safety_distance_m
 def make_mission(name: str, starts, goals, obstacles=()) -> Mission:
     fleet = tuple(
         Drone(id=i, name=f"cf{i + 1:02d}", uri=None, start_m=(s[0], s[1], 0.0), start_yaw_rad=0.0, waypoints_m=(tuple(g),))
-        for i, (s, g) in enumerate(zip(starts, goals))
+        for i, (s, g) in enumerate(zip(starts, goals, strict=True))
     )
     return Mission(name=name, fleet=fleet, world=World(obstacles=tuple(obstacles)))
 

@@ -50,7 +50,7 @@ def test_group_missing_on_the_drone_is_named():
         plan_log_blocks(("tof",), 10.0, n_drones=1, budget_packets_s=1e4, available={"pm.vbat": "float"})
 
 
-def test_assembler_joins_blocks_by_timestamp_and_flushes_lost_packets():
+def test_assembler_joins_blocks_by_timestamp_and_drops_rows_with_a_lost_packet():
     plan = plan_log_blocks(("state",), 100.0, n_drones=1, budget_packets_s=1e9)
     asm = SampleAssembler(plan, max_wait_ms=50)
     for ts in (10, 20, 30):
@@ -59,7 +59,8 @@ def test_assembler_joins_blocks_by_timestamp_and_flushes_lost_packets():
                 continue  # lost packet
             asm.add(b.name, ts, {v.full_name: float(ts) for v in b.variables})
     cols = asm.drain(flush=True)
-    assert cols["onboard_ms"].tolist() == [10, 20, 30]
-    assert cols["pos_m"].shape == (3, 3) and np.all(cols["pos_m"][:, 0] == [10, 20, 30])
-    assert cols["quat_xyzw"].shape == (3, 4)
+    assert cols["onboard_ms"].tolist() == [10, 30]
+    assert cols["pos_m"].shape == (2, 3) and np.all(cols["pos_m"][:, 0] == [10, 30])
+    assert cols["quat_xyzw"].shape == (2, 4)
+    assert np.isfinite(cols["pos_m"]).all()
     assert asm.incomplete_rows == 1

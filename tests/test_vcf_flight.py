@@ -111,3 +111,30 @@ def test_silent_drone_stops_answering():
         assert fleet.positions()[1, 2] > 0.4
         assert fleet.drones[1].supervisor.bitfield() & (1 << 4)  # still flying
         close(cf)
+
+
+def test_learn_controller_runs_the_c_core():
+    """The C core flies when stabilizer.controller = 6: its hash is learn.hash, its neighbor table
+    is filled by P2P packets, and stabilizer.controller = 1 hands over to the SBC/tracking."""
+    from learn_hil import wire
+    from learn_hil.vcf.logvars import LOG_INDEX, group_slice
+    from learn_hil.vcf.testing import set_param
+
+    m = small_mission()
+    with VirtualFleet(m, base_port=free_base_port(2), controller="learn") as fleet:
+        cf = connect(fleet.uris[0], timeout_s=15)
+        try:
+            assert int(cf.param.get_value("learn.hash")) == int(fleet.flight.policy_hash, 16)
+            assert cf.param.get_value("stabilizer.controller") == str(wire.CONTROLLER_LEARN)
+            cf.high_level_commander.takeoff(0.5, 2.0)
+            time.sleep(0.4)
+            snap = fleet.drones[0].snapshot.copy()
+            assert snap[LOG_INDEX["learnInfo.mode"]] == wire.MODE_LEARN
+            assert snap[LOG_INDEX["learnInfo.nbrCount"]] == 1  # heard the other drone over P2P
+            att = snap[group_slice("learnOut")][4:].reshape(3, 3)
+            assert np.allclose(att.sum(axis=1), 1.0, atol=1e-4)
+            assert set_param(cf, "stabilizer.controller", wire.CONTROLLER_PID) == "1"
+            time.sleep(0.1)
+            assert fleet.drones[0].snapshot[LOG_INDEX["learnInfo.mode"]] == wire.MODE_CLASSIC
+        finally:
+            close(cf)

@@ -75,3 +75,28 @@ def test_commander_sequence_and_errors():
     assert hl.apply(struct.pack("<BBff?f", 8, 0, 0.0, 0.0, True, 1.0), 20.0, pos, 0.0, memory) == 0
     hl.update(21.5)
     assert not hl.active()  # a finished landing stops the motors
+
+
+def test_goal_matches_the_trajectory_package():
+    from learn_hil.trajectory import PiecewisePolynomial
+
+    p = random_plan(3)
+    ref = PiecewisePolynomial(p.coeffs, p.durations_s)
+    for t in (0.1, 0.9, 1.7, 3.0):
+        assert np.allclose(p.goal(t), ref.goal(t), atol=1e-9)
+
+
+def test_compressed_trajectory_from_memory():
+    from learn_hil.trajectory import pack_compressed, plan_min_snap
+
+    traj = plan_min_snap(np.array([[0.0, 0.0, 0.5], [1.0, 0.0, 0.5], [1.0, 1.0, 1.0]]))
+    data = pack_compressed(traj)
+    memory = bytearray(4096)
+    memory[100:100 + len(data)] = data
+    hl = HighLevelCommander("cf")
+    pos = np.array([0.0, 0.0, 0.5])
+    assert hl.apply(struct.pack("<BBff?f", 7, 0, 0.5, 0.0, False, 1.0), 0.0, pos, 0.0, memory) == 0
+    assert hl.apply(struct.pack("<BBBBIB", 6, 3, 1, 1, 100, traj.n_pieces), 1.0, pos, 0.0, memory) == 0
+    assert hl.apply(struct.pack("<BBBBBBf", 13, 0, 0, 0, 0, 3, 1.0), 1.0, pos, 0.0, memory) == 0
+    for t in (0.0, 1.0, traj.total_duration_s):
+        assert np.allclose(hl.setpoint(1.0 + t)[0], traj.evaluate(t), atol=2e-3)

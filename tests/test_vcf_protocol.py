@@ -208,6 +208,18 @@ def test_emergency_stop_both_paths(fleet):
         raw.close()
 
 
+def test_emergency_stop_watchdog(fleet):
+    raw = Raw(fleet.ports[0])
+    raw.send(9, 1, b"\x04")
+    time.sleep(0.5)
+    raw.send(9, 1, b"\x04")  # repeated in time: still fine
+    time.sleep(0.7)
+    assert not fleet.drones[0].supervisor.locked
+    time.sleep(0.5)  # not repeated for > 1 s
+    assert fleet.drones[0].supervisor.locked
+    raw.close()
+
+
 def test_faults_latency_silent_battery(fleet):
     raw = Raw(fleet.ports[0])
     t0 = time.perf_counter()
@@ -220,6 +232,18 @@ def test_faults_latency_silent_battery(fleet):
     fleet.inject(0, "low_battery", vbat=3.1)
     time.sleep(0.05)
     assert abs(fleet.drones[0].snapshot[LOG_INDEX["pm.vbat"]] - 3.1) < 0.05
+    # half of the log data is lost, replies never are
+    x = LOG_INDEX["stateEstimate.x"]
+    assert raw.rpc(5, 1, b"\x06\x01" + struct.pack("<BH", 7, x))[2] == 0
+    fleet.inject(0, "log_loss", p=0.5)
+    assert raw.rpc(5, 1, b"\x03\x01\x01")[2] == 0
+    n, end = 0, time.monotonic() + 0.6
+    while time.monotonic() < end:
+        if raw.recv(5, 2, 0.1):
+            n += 1
+    dropped = fleet.drones[0].log_dropped
+    assert 15 <= n <= 45 and 15 <= dropped <= 45
+    assert raw.rpc(5, 1, b"\x04\x01") == b"\x04\x01\x00"
     fleet.inject(0, "silent")
     assert raw.rpc(15, 1, b"\x00", 0.3) is None
     fleet.inject(0, "clear")
@@ -247,3 +271,91 @@ def test_cflib_connect_params_cached(tmp_path, fleet):
         assert cf.param.get_value("learn.ctrlHz") == "100"
     finally:
         close(cf)
+
+
+def test_param_misc_and_push(fleet):
+    from learn_hil.vcf.testing import close, connect
+
+    raw = Raw(fleet.ports[0])
+    toc = fleet.drones[0].params.toc
+    i = toc.ids["learn.ablateNbr"]
+    assert raw.rpc(2, 1, struct.pack("<H", i)) == struct.pack("<HBB", i, 0, 0)
+    assert raw.rpc(2, 2, struct.pack("<HB", i, 1)) == struct.pack("<HB", i, 1)  # write echo
+    assert raw.rpc(2, 1, struct.pack("<H", 999)) == struct.pack("<HB", 999, 2)
+    ro = toc.ids["learn.hash"]
+    assert raw.rpc(2, 2, struct.pack("<HI", ro, 5), 0.2) is None  # read-only: no echo (firmware)
+    head = b"\x00learn\x00tofAlpha\x00"
+    assert raw.rpc(2, 3, head + b"\x06" + struct.pack("<f", 0.5)) == head + b"\x00"
+    assert fleet.drones[0].params["learn.tofAlpha"] == 0.5
+    assert raw.rpc(2, 3, head + b"\x08\x01") == head + bytes((22,))  # type mismatch: EINVAL
+    bad = b"\x00learn\x00nope\x00"
+    assert raw.rpc(2, 3, bad + b"\x08\x01") == bad + b"\x02"
+    assert raw.rpc(2, 3, struct.pack("<BH", 8, i)) == struct.pack("<BHBB", 8, i, 0, 0)  # default
+    bits = raw.rpc(9, 0, b"\x02")  # single-bit request: armed
+    assert bits == b"\x82\x01"
+    raw.close()
+    cf = connect(fleet.uris[0])
+    try:
+        got = []
+        cf.param.add_update_callback(group="learn", name="thrustOff", cb=lambda n, v: got.append(v))
+        fleet.set_param(0, "learn.thrustOff", 0.25)
+        end = time.monotonic() + 2
+        while not got and time.monotonic() < end:
+            time.sleep(0.01)
+        assert got and float(got[-1]) == 0.25
+        lines = []
+        cf.console.receivedChar.add_callback(lines.append)
+        fleet.drones[0].console("hello from the drone\n")
+        end = time.monotonic() + 2
+        while "".join(lines).count("\n") < 1 and time.monotonic() < end:
+            time.sleep(0.01)
+        assert "".join(lines) == "hello from the drone\n"
+    finally:
+        close(cf)
+
+
+def test_fleet_up_cli(tmp_path):
+    import typer
+    from typer.testing import CliRunner
+
+    from learn_hil.cli import fleet as fleet_cli
+
+    app, bench = typer.Typer(), typer.Typer()
+    fleet_cli.register(app, bench)
+    mission = os.path.join(os.path.dirname(__file__), "..", "missions", "hover.yaml")
+    res = CliRunner().invoke(app, ["fleet", "up", mission, "--base-port", str(free_base_port(8)),
+                                   "--duration", "0.5", "--controller", "kinematic", "--json"])
+    assert res.exit_code == 0, res.output
+    assert '"steps"' in res.output
+
+
+def test_every_request_answered_once_under_log_load(fleet):
+    raw = Raw(fleet.ports[1])
+    raw.s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4 * 1024 * 1024)
+    x = LOG_INDEX["stateEstimate.x"]
+    op = struct.pack("<BH", 7, x)
+    raw.rpc(5, 1, b"\x05")
+    for b in range(16):
+        assert raw.rpc(5, 1, bytes((6, b)) + op * 6)[2] == 0
+        assert raw.rpc(5, 1, bytes((3, b, 1)))[2] == 0  # 16 blocks at 100 Hz
+    n = len(fleet.drones[1].params.toc)
+    for k in range(300):  # back to back, not waiting
+        raw.send(2, 1, struct.pack("<H", k % n))
+    replies, logs = [], 0
+    end = time.monotonic() + 1.5
+    while time.monotonic() < end and len(replies) < 300:
+        try:
+            d = raw.s.recv(64)
+        except TimeoutError:
+            break
+        if d[0] >> 4 == 2:
+            replies.append(struct.unpack_from("<H", d, 1)[0])
+        elif d[0] >> 4 == 5:
+            logs += 1
+    assert replies == [k % n for k in range(300)]  # all, once, in order
+    while logs < 20:  # the log data was still flowing
+        d = raw.s.recv(64)
+        logs += d[0] >> 4 == 5
+    assert raw.recv(2, 1, 0.2) is None  # nothing answered twice
+    raw.rpc(5, 1, b"\x05")
+    raw.close()

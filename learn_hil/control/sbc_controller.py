@@ -15,7 +15,13 @@ import numpy as np
 
 from learn_hil.control.attitude import AttitudeGains
 from learn_hil.control.sbc import SafetyFilter, SBCConfig, all_rows, nearest_neighbors, nearest_obstacles
-from learn_hil.control.tracking import KD_VEL_PER_S, KP_POS_PER_S2, goal_to_thrusts, sim_params, tracking_acceleration
+from learn_hil.control.tracking import (
+    KD_VEL_PER_S,
+    KP_POS_PER_S2,
+    goal_to_thrusts,
+    sim_params,
+    tracking_acceleration,
+)
 from learn_hil.mission import Cylinder
 from learn_hil.sim.params import CF21, QuadParams
 

@@ -188,9 +188,10 @@ class SampleAssembler:
     """Joins one drone's log blocks by onboard timestamp into rows; thread safe.
 
     `add(block_name, onboard_ms, values)` is called from cflib's thread for each packet. A row is
-    complete when every block has delivered that timestamp; rows older than the newest by more
-    than `max_wait_ms` are flushed incomplete (their missing cells stay NaN / 0), so one lost
-    packet never stalls the stream. `drain()` returns the complete rows as column arrays.
+    complete when every block has delivered that timestamp. A row still incomplete when the newest
+    timestamp is `max_wait_ms` ahead of it (a lost packet, or blocks starting one after another)
+    is dropped and counted in `incomplete_rows`, so one lost packet never stalls the stream and
+    the recording holds only whole samples. `drain()` returns the complete rows as columns.
     """
 
     def __init__(self, plan: LogPlan, *, max_wait_ms: int = 200):
@@ -226,9 +227,9 @@ class SampleAssembler:
                 self._ready.append((ts, self._merge(self._pending.pop(ts))))
             self._newest = max(self._newest, ts)
             stale = [t for t in self._pending if t < self._newest - self.max_wait_ms]
-            for t in sorted(stale):
+            for t in stale:
                 self.incomplete_rows += 1
-                self._ready.append((t, self._merge(self._pending.pop(t))))
+                del self._pending[t]
 
     @staticmethod
     def _merge(row: dict[str, dict]) -> dict[str, float]:
@@ -241,9 +242,8 @@ class SampleAssembler:
         """Complete rows so far as columns: `onboard_ms (n,)` plus the recorder columns."""
         with self._lock:
             if flush:
-                for t in sorted(self._pending):
-                    self.incomplete_rows += 1
-                    self._ready.append((t, self._merge(self._pending.pop(t))))
+                self.incomplete_rows += len(self._pending)
+                self._pending.clear()
             rows, self._ready = self._ready, []
         if not rows:
             return None

@@ -34,45 +34,53 @@ from learn_hil.onboard import layout
 
 K = layout.NEIGHBOR_K
 _PLACEHOLDER = np.array(layout.NEIGHBOR_PLACEHOLDER_DP_M + (0.0, 0.0, 0.0))
+_PLACEHOLDER_ROW32 = np.tile(_PLACEHOLDER, K).astype(np.float32)
+_CLIP = np.array([layout.NEIGHBOR_POS_CLIP_M] * 3 + [layout.NEIGHBOR_VEL_CLIP_MPS] * 3)
+
+
+def ids_ascending(nbr_id: np.ndarray) -> bool:
+    """True when the slots of every table are sorted by strictly increasing id (fast selection)."""
+    ids = np.asarray(nbr_id)
+    return ids.shape[-1] <= 1 or bool(np.all(np.diff(ids, axis=-1) > 0))
 
 
 def neighbor_observation(self_pos: np.ndarray, self_vel: np.ndarray, nbr_pos: np.ndarray,
                          nbr_vel: np.ndarray, valid: np.ndarray, nbr_id: np.ndarray,
-                         *, ablate: bool = False) -> tuple[np.ndarray, np.ndarray]:
+                         *, ablate: bool = False, sorted_ids: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Select the K nearest valid entries (rules 4-7).
 
     self_pos, self_vel (B, 3); nbr_pos, nbr_vel (B, S, 3); valid (B, S) bool; nbr_id (B, S) or (S,)
-    integer ids (tie-break). Returns (obs (B, 12) float32, count (B,) int of real neighbors used).
+    integer ids (tie-break); `sorted_ids` says the slots are in increasing id order (None: check).
+    Returns (obs (B, 12) float32, count (B,) int of real neighbors used).
     """
     b, s = valid.shape
-    out = np.broadcast_to(np.tile(_PLACEHOLDER, K), (b, 6 * K)).copy()
     if ablate or s == 0:
-        return out.astype(np.float32), np.zeros(b, dtype=int)
-    dp = nbr_pos - self_pos[:, None, :]
+        return np.broadcast_to(_PLACEHOLDER_ROW32, (b, 6 * K)).copy(), np.zeros(b, dtype=int)
+    dp = nbr_pos - self_pos[:, None, :]  # (B, S, 3)
     dist = np.sqrt(np.einsum("bsi,bsi->bs", dp, dp))
-    dist = np.where(valid, dist, np.inf)
-    ids = np.broadcast_to(nbr_id, (b, s))
-    if s <= 1 or np.all(np.diff(ids, axis=-1) > 0):  # slots sorted by id: argmin ties -> lower id
-        first = np.argmin(dist, axis=1)
-        if s > 1 and K > 1:
-            d2 = dist.copy()
-            d2[np.arange(b), first] = np.inf
-            order = np.stack([first, np.argmin(d2, axis=1)], axis=1)
-        else:
-            order = first[:, None]
+    dist[~valid] = np.inf
+    if sorted_ids is None:
+        sorted_ids = ids_ascending(nbr_id)
+    if sorted_ids:  # a stable sort keeps the lower slot = the lower id first among equal |dp|
+        order = np.argsort(dist, axis=1, kind="stable")[:, :K]
     else:
+        ids = np.broadcast_to(nbr_id, (b, s))
         order = np.lexsort((ids, dist), axis=-1)[:, :K]  # nearest first, ties -> lower id
     kk = order.shape[1]
-    rows = np.arange(b)[:, None]
-    sel_valid = valid[rows, order]  # (B, kk)
-    sel_dp = np.clip(dp[rows, order], -layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_POS_CLIP_M)
-    sel_dv = np.clip(nbr_vel[rows, order] - self_vel[:, None, :], -layout.NEIGHBOR_VEL_CLIP_MPS,
-                     layout.NEIGHBOR_VEL_CLIP_MPS)
-    feat = np.concatenate([sel_dp, sel_dv], axis=-1)  # (B, kk, 6)
-    placeholder = np.broadcast_to(_PLACEHOLDER, feat.shape)
-    feat = np.where(sel_valid[:, :, None], feat, placeholder)
+    flat = order + (np.arange(b) * s)[:, None]  # (B, kk) rows of the flattened (B * S) tables
+    sel_valid = valid.reshape(-1)[flat]
+    feat = np.empty((b, kk, 6))
+    np.take(dp.reshape(-1, 3), flat, axis=0, out=feat[:, :, 0:3])
+    np.take(np.reshape(nbr_vel, (-1, 3)), flat, axis=0, out=feat[:, :, 3:6])
+    feat[:, :, 3:6] -= self_vel[:, None, :]
+    np.minimum(feat, _CLIP, out=feat)
+    np.maximum(feat, -_CLIP, out=feat)
+    np.copyto(feat, _PLACEHOLDER, where=~sel_valid[:, :, None])
+    out = np.empty((b, 6 * K), dtype=np.float32)
     out[:, : 6 * kk] = feat.reshape(b, 6 * kk)
-    return out.astype(np.float32), sel_valid.sum(axis=1)
+    if kk < K:
+        out[:, 6 * kk:] = _PLACEHOLDER_ROW32[6 * kk:]
+    return out, sel_valid.sum(axis=1)
 
 
 class NeighborTable:

@@ -95,8 +95,27 @@ class RigidBodyState:
         )
 
 
+# Unit quaternion (x, y, z, w) -> rotation matrix as a quadratic form: R_flat = (q q^T)_flat @ _QUAD.
+_QUAD = np.zeros((16, 9))
+for (_i, _j), _entries in {
+    (0, 0): ((0, 1.0), (4, -1.0), (8, -1.0)), (1, 1): ((0, -1.0), (4, 1.0), (8, -1.0)),
+    (2, 2): ((0, -1.0), (4, -1.0), (8, 1.0)), (3, 3): ((0, 1.0), (4, 1.0), (8, 1.0)),
+    (0, 1): ((1, 2.0), (3, 2.0)), (0, 2): ((2, 2.0), (6, 2.0)), (1, 2): ((5, 2.0), (7, 2.0)),
+    (2, 3): ((1, -2.0), (3, 2.0)), (1, 3): ((2, 2.0), (6, -2.0)), (0, 3): ((5, -2.0), (7, 2.0)),
+}.items():
+    for _k, _v in _entries:
+        _QUAD[4 * _i + _j, _k] = _v
+del _i, _j, _entries, _k, _v
+
+
 class Dynamics:
-    """Integrator with the constants of one `QuadParams` pre-computed."""
+    """Integrator with the constants of one `QuadParams` pre-computed.
+
+    `advance` integrates several physics steps with one held command in one fused pass (the
+    rotor chain and the exponential maps of all sub-steps are evaluated as stacked arrays; the
+    body-rate and rotation chains, which depend on the previous sub-step, are the only loops).
+    `integrate` is one step of it with the thrust noise drawn from `rng`.
+    """
 
     def __init__(self, params: QuadParams = CF21, dt_s: float = 0.005, *, reortho_every: int = 8):
         self.params = params
@@ -113,57 +132,178 @@ class Dynamics:
         self.inv_mass = 1.0 / params.mass_kg
         self.gravity_dt = params.gravity_mps2 * self.dt_s
         self.rate_clip = params.max_body_rate_radps
+        dt = self.dt_s
+        # normalised squared motor state (M, 4) @ _mix_dt -> (dv along body z, d omega from torque)
+        scale = np.concatenate([[self.f_max * self.inv_mass * dt], self.f_max * self.inv_inertia * dt])
+        self._mix_dt = self.mixer_t * scale[None, :]
+        # gyroscopic term dt J^-1 (omega x J omega) = (omega omega^T)_flat @ _gyro_dt (J diagonal)
+        jx, jy, jz = self.inertia
+        self._gyro_dt = np.zeros((9, 3))
+        self._gyro_dt[5, 0] = (jz - jy) / jx * dt  # w_y w_z
+        self._gyro_dt[6, 1] = (jx - jz) / jy * dt  # w_z w_x
+        self._gyro_dt[1, 2] = (jy - jx) / jz * dt  # w_x w_y
+        self._cache: dict[tuple[int, int], dict] = {}
+
+    def _consts(self, n_steps: int, m: int) -> dict:
+        key = (n_steps, m)
+        c = self._cache.get(key)
+        if c is None:
+            k = np.arange(1, n_steps + 1)
+            keep = 1.0 - self.motor_gain
+            d = 1.0 - self.drag_per_mass * self.dt_s  # velocity decay per step
+            # v_K = d^K v_0 + sum_k d^(K-k) a_k;  p_K = p_0 + dt sum_k v_k (semi-implicit Euler)
+            cv = d ** (n_steps - k)  # weight of sub-step k's acceleration in v_K
+            cp = np.array([self.dt_s * sum(d ** (j - kk) for j in range(kk, n_steps + 1)) for kk in k])
+            grav = np.zeros(3)
+            c = {
+                "motor_keep": (keep ** k)[:, None, None], "motor_gain": (1.0 - keep ** k)[:, None, None],
+                "cv": cv, "cp": cp, "v_decay": d ** n_steps,
+                "p_from_v0": self.dt_s * float(np.sum(d ** k)),
+                "grav_v": grav + [0.0, 0.0, -self.gravity_dt * float(np.sum(cv))],
+                "grav_p": grav + [0.0, 0.0, -self.gravity_dt * float(np.sum(cp))],
+                "ms": np.empty((n_steps, m, 4)), "phi": np.empty((n_steps, m, 3)), "q": np.empty((n_steps, m, 4)),
+                "acc": np.empty((n_steps, m, 3)),
+            }
+            if len(self._cache) > 16:
+                self._cache.clear()
+            self._cache[key] = c
+        return c
+
+    def advance(self, st: RigidBodyState, sqrt_cmd: np.ndarray, n_steps: int = 1,
+                noise_factor: np.ndarray | None = None) -> None:
+        """Advance `st` in place by `n_steps` dt with commands sqrt(u) (M, 4) held throughout.
+
+        noise_factor (n_steps, M, 4): the multiplicative thrust factor 1 + n of each sub-step
+        (the OU noise, see `OUThrustNoise`), or None for no noise. Same equations as the module
+        docstring, step by step; `st.thrust_n` ends as the last sub-step's rotor thrusts.
+        """
+        m = sqrt_cmd.shape[0]
+        c = self._consts(n_steps, m)
+        # rotor chain of every sub-step at once: s_k = keep^k s_0 + (1 - keep^k) sqrt(u)
+        ms = c["ms"]
+        np.multiply(st.motor_sqrt, c["motor_keep"], out=ms)
+        ms += sqrt_cmd * c["motor_gain"]
+        st.motor_sqrt[:] = ms[-1]
+        f = ms * ms  # (K, M, 4) normalised thrust f / f_max
+        if noise_factor is not None:
+            f *= noise_factor
+        st.thrust_n = f[-1] * self.f_max
+        wrench = f @ self._mix_dt  # (K, M, 4): dv along body z, d omega (torque part)
+        # body rates, sub-step by sub-step (Euler's equation, rate clip)
+        w = st.omega
+        phi = c["phi"]
+        for k in range(n_steps):
+            ww = np.multiply(w[:, :, None], w[:, None, :]).reshape(m, 9)
+            w += wrench[k, :, 1:]
+            w -= ww @ self._gyro_dt
+            np.clip(w, -self.rate_clip, self.rate_clip, out=w)
+            np.multiply(w, 0.5 * self.dt_s, out=phi[k])  # half rotation vector
+        # exponential maps of all sub-steps as unit quaternions q = (sin(t/2) phi/t, cos(t/2))
+        half = np.sqrt(np.einsum("kmi,kmi->km", phi, phi))
+        q = c["q"]
+        np.cos(half, out=q[:, :, 3])
+        ratio = np.sin(half)
+        half += 1e-300
+        ratio /= half
+        np.multiply(phi, ratio[:, :, None], out=q[:, :, :3])
+        qq = np.multiply(q[:, :, :, None], q[:, :, None, :]).reshape(n_steps, m, 16)
+        inc = (qq @ _QUAD).reshape(n_steps, m, 3, 3)
+        # rotation chain; thrust acts along the body z axis *before* each sub-step's rotation
+        rot = st.rot
+        acc = c["acc"]
+        for k in range(n_steps):
+            np.multiply(rot[:, :, 2], wrench[k, :, 0:1], out=acc[k])
+            rot = rot @ inc[k]
+        # translation over all sub-steps in closed form of the step-by-step recursion
+        st.pos += st.vel * c["p_from_v0"]
+        st.pos += np.tensordot(c["cp"], acc, axes=1)
+        st.pos += c["grav_p"]
+        st.vel *= c["v_decay"]
+        st.vel += np.tensordot(c["cv"], acc, axes=1)
+        st.vel += c["grav_v"]
+        before = st.steps
+        st.steps += n_steps
+        if self.reortho_every and st.steps // self.reortho_every != before // self.reortho_every:
+            rot = reorthonormalize(rot)
+        st.rot = rot
 
     def integrate(self, st: RigidBodyState, sqrt_cmd: np.ndarray, rng: np.random.Generator | None) -> None:
         """Advance `st` in place by one dt with normalised commands given as sqrt(u), (M, 4).
 
         `rng` None switches the thrust noise off.
         """
-        dt = self.dt_s
-        st.motor_sqrt += (sqrt_cmd - st.motor_sqrt) * self.motor_gain
-        f = st.motor_sqrt * st.motor_sqrt
+        factor = None
         if rng is not None:
             st.thrust_noise *= self.noise_a
             st.thrust_noise += self.noise_b * rng.standard_normal(st.thrust_noise.shape)
-            f *= 1.0 + st.thrust_noise
-        f *= self.f_max
-        st.thrust_n = f
-        wrench = f @ self.mixer_t  # (M, 4): T, tau_x, tau_y, tau_z
-        # translation (thrust along body z = third column of R)
-        acc_dt = st.rot[:, :, 2] * (wrench[:, 0] * (self.inv_mass * dt))[:, None]
-        acc_dt -= st.vel * (self.drag_per_mass * dt)
-        acc_dt[:, 2] -= self.gravity_dt
-        st.vel += acc_dt
-        st.pos += st.vel * dt
-        # rotation: Euler's equation, then the exponential map
-        w = st.omega
-        jw = w * self.inertia
-        gyro = np.empty_like(w)
-        gyro[:, 0] = w[:, 1] * jw[:, 2] - w[:, 2] * jw[:, 1]
-        gyro[:, 1] = w[:, 2] * jw[:, 0] - w[:, 0] * jw[:, 2]
-        gyro[:, 2] = w[:, 0] * jw[:, 1] - w[:, 1] * jw[:, 0]
-        w += (wrench[:, 1:] - gyro) * (self.inv_inertia * dt)
-        np.clip(w, -self.rate_clip, self.rate_clip, out=w)
-        st.rot = st.rot @ rodrigues(w * dt)
-        st.steps += 1
-        if self.reortho_every and st.steps % self.reortho_every == 0:
-            st.rot = reorthonormalize(st.rot)
+            factor = (1.0 + st.thrust_noise)[None]
+        self.advance(st, sqrt_cmd, 1, factor)
+
+
+class OUThrustNoise:
+    """Multiplicative OU rotor-thrust noise drawn in blocks of many physics steps at once.
+
+    n_k = a n_(k-1) + b xi_k (exact OU, `Dynamics.noise_a`/`noise_b`); `take(K)` returns the
+    factors 1 + n of the next K physics steps, (K, M, 4), and leaves `st.thrust_noise` at the
+    last of them. The process does not depend on the state, so a block of `block_steps` steps
+    is drawn and filtered ahead; it restarts from `st.thrust_noise` at each block.
+    """
+
+    def __init__(self, dynamics: Dynamics, rng: np.random.Generator, block_steps: int = 128):
+        self.dyn = dynamics
+        self.rng = rng
+        self.block_steps = int(block_steps)
+        self._factor = np.empty((0, 0, 4))
+        self._noise = self._factor
+        self._next = 0
+        self._last: np.ndarray | None = None
+
+    def take(self, st: RigidBodyState, n_steps: int) -> np.ndarray:
+        """(n_steps, M, 4) factors 1 + n of the next physics steps; st.thrust_noise <- the last n."""
+        if (self._next + n_steps > len(self._factor) or self._factor.shape[1:] != st.thrust_noise.shape
+                or (self._last is not None and st.thrust_noise is not self._last)):
+            self._refill(st, max(self.block_steps, n_steps))  # also when st.thrust_noise was replaced
+        k = self._next
+        self._next += n_steps
+        st.thrust_noise = self._last = self._noise[self._next - 1]
+        return self._factor[k:self._next]
+
+    def _refill(self, st: RigidBodyState, n: int) -> None:
+        a = self.dyn.noise_a
+        noise = self.rng.standard_normal((n,) + st.thrust_noise.shape)
+        noise *= self.dyn.noise_b
+        prev = st.thrust_noise
+        for k in range(n):
+            row = noise[k]
+            row += a * prev
+            prev = row
+        self._noise = noise
+        self._factor = noise + 1.0
+        self._next = 0
+
+
+# rotation (flat, 9) -> the 4 diagonal combinations of x, y, z, w and the 3 off-diagonal differences
+_QUAT_LIN = np.zeros((9, 7))
+_QUAT_LIN[[0, 4, 8], 0] = (1.0, -1.0, -1.0)  # x: 1 + m00 - m11 - m22
+_QUAT_LIN[[0, 4, 8], 1] = (-1.0, 1.0, -1.0)  # y
+_QUAT_LIN[[0, 4, 8], 2] = (-1.0, -1.0, 1.0)  # z
+_QUAT_LIN[[0, 4, 8], 3] = (1.0, 1.0, 1.0)  # w: 1 + trace
+_QUAT_LIN[[7, 5], 4] = (1.0, -1.0)  # sign of x: m21 - m12
+_QUAT_LIN[[2, 6], 5] = (1.0, -1.0)  # sign of y: m02 - m20
+_QUAT_LIN[[3, 1], 6] = (1.0, -1.0)  # sign of z: m10 - m01
 
 
 def rotation_to_quat_xyzw(rot: np.ndarray) -> np.ndarray:
     """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions x, y, z, w with w >= 0."""
-    r = rot
-    m00, m11, m22 = r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]
-    q = np.empty(r.shape[:-2] + (4,))
-    q[..., 3] = 0.5 * np.sqrt(np.maximum(1.0 + m00 + m11 + m22, 0.0))
-    q[..., 0] = 0.5 * np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 0.0))
-    q[..., 1] = 0.5 * np.sqrt(np.maximum(1.0 - m00 + m11 - m22, 0.0))
-    q[..., 2] = 0.5 * np.sqrt(np.maximum(1.0 - m00 - m11 + m22, 0.0))
-    # signs from the off-diagonal terms (w >= 0)
-    q[..., 0] = np.copysign(q[..., 0], r[..., 2, 1] - r[..., 1, 2])
-    q[..., 1] = np.copysign(q[..., 1], r[..., 0, 2] - r[..., 2, 0])
-    q[..., 2] = np.copysign(q[..., 2], r[..., 1, 0] - r[..., 0, 1])
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    lead = rot.shape[:-2]
+    lin = np.reshape(rot, (-1, 9)) @ _QUAT_LIN  # (B, 7)
+    q = lin[:, :4]
+    q += 1.0
+    np.maximum(q, 0.0, out=q)
+    np.sqrt(q, out=q)
+    np.copysign(q[:, :3], lin[:, 4:], out=q[:, :3])  # signs from the off-diagonal terms (w >= 0)
+    q /= np.sqrt(np.einsum("bi,bi->b", q, q))[:, None]  # (the factor 0.5 cancels here)
+    return q.reshape(lead + (4,))
 
 
 def quat_xyzw_to_rotation(q: np.ndarray) -> np.ndarray:

@@ -27,40 +27,56 @@ def cast_rays(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, obstacle_xy: np.n
     obstacle_mask (B, O) bool (the obstacles of each drone's world); half_room_xy (B, 2).
     Returns (B, 32). A ray starting inside a cylinder reads 0.
     """
-    ang = body_yaw_rad[:, None] + RAY_YAW_BODY_RAD[None, :]  # (B, 32)
-    dx, dy = np.cos(ang), np.sin(ang)
-    # walls: distance along the ray to the plane it is heading for
+    r2 = obstacle_r * obstacle_r
+    return cast_rays_r2(origin_xy, body_yaw_rad, obstacle_xy, np.where(obstacle_mask, r2, -np.inf),
+                        half_room_xy, max_range_m)
+
+
+def cast_rays_r2(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, obstacle_xy: np.ndarray,
+                 obstacle_r2: np.ndarray, half_room_xy: np.ndarray,
+                 max_range_m: float = layout.TOF_MAX_RANGE_M) -> np.ndarray:
+    """`cast_rays` with squared radii (B, O) where a masked (absent) slot holds -inf."""
+    b = origin_xy.shape[0]
+    ang = body_yaw_rad[:, None] + RAY_YAW_BODY_RAD  # (B, 32)
+    d = np.empty((b, RAY_YAW_BODY_RAD.shape[0], 2))  # unit ray directions
+    np.cos(ang, out=d[:, :, 0])
+    np.sin(ang, out=d[:, :, 1])
+    # walls: the plane a ray heads for along each axis is at sign(d) * half; distance
+    # (half - sign(d) o) / |d| (a ray parallel to a wall never reaches it: +inf)
+    sgn = np.copysign(1.0, d)
+    num = sgn * origin_xy[:, None, :]
+    np.subtract(half_room_xy[:, None, :], num, out=num)
     with np.errstate(divide="ignore", invalid="ignore"):
-        hx = half_room_xy[:, 0:1]
-        hy = half_room_xy[:, 1:2]
-        ox = origin_xy[:, 0:1]
-        oy = origin_xy[:, 1:2]
-        tx = np.where(dx > 0, (hx - ox) / dx, np.where(dx < 0, (-hx - ox) / dx, np.inf))
-        ty = np.where(dy > 0, (hy - oy) / dy, np.where(dy < 0, (-hy - oy) / dy, np.inf))
-    rng = np.minimum(np.minimum(tx, ty), max_range_m)
-    rng = np.maximum(rng, 0.0)
-    if obstacle_xy.shape[1]:
-        # cylinders: |o + t d - c|^2 = r^2, w = o - c: t^2 + 2 (d.w) t + |w|^2 - r^2 = 0.
-        # A hit needs the centre ahead (d.w < 0) and disc >= 0; masked slots get c = +inf.
-        w = origin_xy[:, None, :] - obstacle_xy  # (B, O, 2)
-        c = w[:, :, 0] * w[:, :, 0] + w[:, :, 1] * w[:, :, 1] - obstacle_r * obstacle_r  # (B, O)
-        c = np.where(obstacle_mask, c, np.inf)
-        bdot = dx[:, :, None] * w[:, None, :, 0]
-        bdot += dy[:, :, None] * w[:, None, :, 1]  # (B, 32, O)
-        disc = bdot * bdot
-        disc -= c[:, None, :]
-        ok = (disc >= 0) & (bdot < 0)
-        t = np.where(ok, -bdot - np.sqrt(np.abs(disc)), np.inf)
-        rng = np.minimum(rng, t.min(axis=2))
-        inside = (c <= 0).any(axis=1)  # the ray origin is inside a cylinder: reads 0
-        if inside.any():
-            rng[inside] = 0.0
+        num /= np.abs(d)
+        rng = num.min(axis=2)
+        np.minimum(rng, max_range_m, out=rng)
+        np.maximum(rng, 0.0, out=rng)
+        if obstacle_xy.shape[1]:
+            # cylinders: |o + t d - c|^2 = r^2; with e = c - o: t^2 - 2 (d.e) t + |e|^2 - r^2 = 0,
+            # first hit t = d.e - sqrt((d.e)^2 - |e|^2 + r^2) when the centre is ahead (d.e > 0).
+            # Absent slots (r^2 = -inf) give NaN and are never < the wall range.
+            e = obstacle_xy - origin_xy[:, None, :]  # (B, O, 2)
+            c = np.einsum("boi,boi->bo", e, e)
+            c -= obstacle_r2  # |e|^2 - r^2 (+inf for absent slots)
+            proj = d @ np.swapaxes(e, 1, 2)  # (B, 32, O): d.e
+            disc = proj * proj
+            disc -= c[:, None, :]
+            np.sqrt(disc, out=disc)
+            np.subtract(proj, disc, out=proj)  # NaN where the ray misses, < 0 behind
+            proj[~(proj >= 0.0)] = np.inf
+            np.minimum(rng, proj.min(axis=2), out=rng)
+            inside = (c <= 0.0).any(axis=1)  # the ray origin is inside a cylinder: reads 0
+            if inside.any():
+                rng[inside] = 0.0
     return rng
 
 
 def quantize_mm(range_m: np.ndarray, max_range_m: float = layout.TOF_MAX_RANGE_M) -> np.ndarray:
     """Ranges in metres -> int16 millimetres as the sensor reports them, clipped to [0, max]."""
-    return np.rint(np.clip(range_m, 0.0, max_range_m) * 1000.0).astype(np.int16)
+    mm = np.maximum(range_m, 0.0)
+    np.minimum(mm, max_range_m, out=mm)
+    mm *= 1000.0
+    return np.rint(mm, out=mm).astype(np.int16)
 
 
 def mm_to_m(tof_mm: np.ndarray, max_range_m: float = layout.TOF_MAX_RANGE_M) -> np.ndarray:

@@ -96,7 +96,7 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
             loss.backward()
             torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
             optimizer.step()
-            total += float(loss) * len(idx)
+            total += loss.item() * len(idx)
             count += len(idx)
         losses.append(total / max(count, 1))
     actor.eval()

@@ -77,7 +77,7 @@ def evaluate_policy(actor, scenarios, *, trials: int, drones: int = 8, seed: int
 
 def hover_error(actor, mission_path: str | Path = HOVER_MISSION, *, seed: int = 0, hold_s: float = 3.0) -> dict:
     """Fly the hover mission with the policy: final error and max error over the last `hold_s`."""
-    from learn_hil.mission_load import load_mission
+    from learn_hil.mission import load_mission
     from learn_hil.sim.runner import run_closed_loop
 
     mission = load_mission(mission_path)
@@ -109,3 +109,44 @@ def table_markdown(result: dict, *, title: str = "") -> str:
                              else f"{v:.3f} ± {std:.3f}")
             lines.append(f"| {name} | {ctrl.upper()} | {m.get('runs', '?')} | " + " | ".join(cells) + " |")
     return "\n".join(lines).strip() + "\n"
+
+
+def main(argv: list[str] | None = None) -> None:
+    """`python -m learn_hil.train.evaluate [--checkpoint P] [--controllers learn,sbc] [--trials N] --out J`."""
+    import argparse
+    import json
+
+    import torch
+
+    torch.set_num_threads(1)
+    ap = argparse.ArgumentParser(description="held-out evaluation of a policy and/or the SBC expert")
+    ap.add_argument("--checkpoint", default=None)
+    ap.add_argument("--controllers", default="learn,sbc")
+    ap.add_argument("--scenarios", default="straight-line,swap-goal")
+    ap.add_argument("--trials", type=int, default=50)
+    ap.add_argument("--drones", type=int, default=8)
+    ap.add_argument("--seed", type=int, default=100_000)
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    from learn_hil.control import SBCController
+
+    result: dict = {}
+    actor = None
+    if "learn" in args.controllers:
+        from learn_hil.policy.checkpoint import resolve_actor
+
+        actor, _meta, _src = resolve_actor(args.checkpoint)
+    for name in args.scenarios.split(","):
+        row = {}
+        for ctrl in args.controllers.split(","):
+            c = learn_controller(actor) if ctrl == "learn" else SBCController()
+            row[ctrl] = evaluate_controller(c, name, trials=args.trials, drones=args.drones, seed=args.seed)
+            print(name, ctrl, {k: round(row[ctrl][k], 3) for k in MAIN_COLUMNS}, flush=True)
+        result[name] = row
+    if actor is not None:
+        result["hover"] = {"learn": hover_error(actor)}
+    Path(args.out).write_text(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()

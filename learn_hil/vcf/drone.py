@@ -26,7 +26,6 @@ from learn_hil.vcf.logging import LogBlocks
 from learn_hil.vcf.logvars import LOG_ENTRIES, LOG_INDEX, N_LOG_VARS, group_slice
 from learn_hil.vcf.memory import MemoryBank
 from learn_hil.vcf.params import ParamSpec, ParamTable
-from learn_hil.vcf.poly import goal_from_derivatives
 from learn_hil.vcf.supervisor import Supervisor
 from learn_hil.vcf.toc import Toc
 
@@ -39,6 +38,7 @@ MAGIC = b"Bitcraze Crazyflie".ljust(30, b"\0")
 LINK_TIMEOUT_S = 1.0  # RADIO_ACTIVITY_TIMEOUT_MS: log blocks are dropped after this
 SETPOINT_SHUTDOWN_S = 2.0  # low-level setpoint watchdog: motors off, back to the HL commander
 LOW_VOLTAGE_V = 3.2
+LOG_QUEUE_PACKETS = 1000  # log data waiting to be sent, per drone; beyond this the oldest is dropped
 _RESERVED_LOG_VARS = {"learnInfo.hash"}
 
 
@@ -273,8 +273,10 @@ class VirtualDrone:
     def begin_step(self, t_s: float, est_pos: np.ndarray, est_yaw: float) -> tuple[bool, np.ndarray]:
         """Apply queued HL commands at t, then the setpoint of this step.
 
-        Returns (motors_on, goal (13,)). A low-level setpoint takes priority over the HL
-        commander (and stops it, like the firmware); zero thrust or a stop means motors off.
+        Returns (motors_on, derivatives (4, 4) of x, y, z, yaw: position, velocity, acceleration,
+        jerk), from which the loop builds every drone's goal at once. A low-level setpoint takes
+        priority over the HL commander (and stops it, like the firmware); zero thrust or a stop
+        means motors off.
         """
         while self.pending_hl:
             data = self.pending_hl.popleft()
@@ -298,34 +300,28 @@ class VirtualDrone:
         if ll is not None:
             if now - ll[2] > SETPOINT_SHUTDOWN_S:
                 self.lowlevel = None
-                return False, self._hold_goal(est_pos, est_yaw)
-            return self._lowlevel_goal(ll, est_pos, est_yaw, motors)
+                return False, _hold(est_pos, est_yaw)
+            return self._lowlevel_setpoint(ll, est_pos, est_yaw, motors)
         if not self.hlc.active():
-            return False, self._hold_goal(est_pos, est_yaw)
-        return motors, goal_from_derivatives(self.hlc.setpoint(t_s))
+            return False, _hold(est_pos, est_yaw)
+        return motors, self.hlc.setpoint(t_s)[:4]
 
-    @staticmethod
-    def _hold_goal(pos: np.ndarray, yaw: float) -> np.ndarray:
-        g = np.zeros(13)
-        g[:3], g[12] = pos, yaw
-        return g
-
-    def _lowlevel_goal(self, ll, est_pos, est_yaw, motors) -> tuple[bool, np.ndarray]:
+    def _lowlevel_setpoint(self, ll, est_pos, est_yaw, motors) -> tuple[bool, np.ndarray]:
         kind, v, _ = ll
         if kind == "rpyt" and v[3] == 0 or kind == "stop":
-            return False, self._hold_goal(est_pos, est_yaw)
-        g = self._hold_goal(est_pos, est_yaw)
+            return False, _hold(est_pos, est_yaw)
+        d = _hold(est_pos, est_yaw)
         if kind == "position":
-            g[:3], g[12] = v[:3], math.radians(v[3])
+            d[0, :3], d[0, 3] = v[:3], math.radians(v[3])
         elif kind == "hover":
-            g[2], g[3], g[4] = v[3], v[0], v[1]
+            d[0, 2], d[1, 0], d[1, 1] = v[3], v[0], v[1]
         elif kind == "velocity":
-            g[3:6] = v[:3]
+            d[1, :3] = v[:3]
         elif kind == "fullstate":
-            g[:3] = np.array(v[0:3]) / 1000.0
-            g[3:6] = np.array(v[3:6]) / 1000.0
-            g[6:9] = np.array(v[6:9]) / 1000.0
-        return motors, g
+            d[0, :3] = np.array(v[0:3]) / 1000.0
+            d[1, :3] = np.array(v[3:6]) / 1000.0
+            d[2, :3] = np.array(v[6:9]) / 1000.0
+        return motors, d
 
     def end_step(self, tick: int, t_ms: int) -> int:
         """Schedule the log blocks due at `tick` from the current snapshot; returns packets queued."""
@@ -338,48 +334,65 @@ class VirtualDrone:
             if self.faults.log_loss > 0 and self.rng.random() < self.faults.log_loss:
                 self.log_dropped += 1
                 continue
+            if len(self.log_out) >= LOG_QUEUE_PACKETS:  # a full radio queue drops log data
+                self.log_out.popleft()
+                self.log_dropped += 1
             self.log_out.append((due, crtp.encode(crtp.LOG, 2, p)))
             n += 1
         return n
 
-    def write_snapshot(self, *, state13: np.ndarray, goal13: np.ndarray, nbr12: np.ndarray,
-                       tof_mm: np.ndarray, thrust4: np.ndarray, attention9: np.ndarray, step: int,
-                       tof_age_ms: int, nbr_count: int, mode: int, t_ms: int, motors_on: bool) -> None:
-        """Fill the log snapshot from what the onboard loop consumed and produced this step."""
-        s = self.snapshot
-        q = state13[6:10]
-        roll, pitch, yaw = _euler_deg(q)
-        s[0:13] = (*state13[0:6], *q, roll, pitch, yaw)
-        s[13:16] = np.degrees(state13[10:13])
+    def scalar_status(self) -> tuple[float, float, float, float, float, float, float]:
+        """Per-drone log values that are not arrays: vbat, pm.state, batteryLevel, supervisor.info,
+        radio.rssi, radio.isConnected, sys.armed."""
         vbat = self.battery.voltage() - self.faults.vbat_drop_v
-        s[LOG_INDEX["pm.vbat"]] = vbat
-        s[LOG_INDEX["pm.state"]] = 3 if vbat < LOW_VOLTAGE_V else 0  # 0 battery, 3 low power
-        s[LOG_INDEX["pm.batteryLevel"]] = self.battery.level_percent(vbat)
-        s[LOG_INDEX["supervisor.info"]] = self.supervisor.bitfield()
-        s[LOG_INDEX["radio.rssi"]] = 40 if self.link_up() else 0
-        s[LOG_INDEX["radio.isConnected"]] = int(self.link_up())
-        s[LOG_INDEX["motor.m1"]:LOG_INDEX["motor.m4"] + 1] = np.clip(thrust4, 0, 1) * 65535 * motors_on
-        s[LOG_INDEX["sys.armed"]] = int(self.supervisor.armed)
-        s[LOG_INDEX["sys.tick"]] = t_ms
-        s[_SL_ST] = state13
-        s[_SL_GOAL] = goal13
-        s[_SL_NBR] = nbr12
-        s[_SL_TOF] = tof_mm
-        s[_SL_OUT] = np.concatenate([thrust4, attention9])
-        s[_SL_INFO.start] = step
-        s[_SL_INFO.start + 2] = tof_age_ms
-        s[_SL_INFO.start + 3] = nbr_count
-        s[_SL_INFO.start + 4] = mode
+        up = self.link_up()
+        return (vbat, 3 if vbat < LOW_VOLTAGE_V else 0, self.battery.level_percent(vbat),
+                self.supervisor.bitfield(), 40 if up else 0, int(up), int(self.supervisor.armed))
+
+
+def write_snapshots(snap: np.ndarray, drones: list[VirtualDrone], *, est: np.ndarray, goals: np.ndarray,
+                    nbr: np.ndarray, tof_mm: np.ndarray, thrust: np.ndarray, attention: np.ndarray,
+                    step: int, tof_age_ms: np.ndarray, nbr_count: np.ndarray, mode: np.ndarray,
+                    t_ms: int, motors_on: np.ndarray) -> None:
+    """Fill every drone's log snapshot (rows of snap (N, V)) from one control step's inputs/outputs."""
+    q = est[:, 6:10]
+    snap[:, 0:6] = est[:, 0:6]
+    snap[:, 6:10] = q
+    snap[:, 10:13] = _euler_deg(q)
+    snap[:, 13:16] = np.degrees(est[:, 10:13])
+    snap[:, _SCALARS] = [d.scalar_status() for d in drones]
+    snap[:, _MOTORS] = np.clip(thrust, 0, 1) * 65535 * motors_on[:, None]
+    snap[:, LOG_INDEX["sys.tick"]] = t_ms
+    snap[:, _SL_ST] = est
+    snap[:, _SL_GOAL] = goals
+    snap[:, _SL_NBR] = nbr
+    snap[:, _SL_TOF] = tof_mm
+    snap[:, _SL_OUT.start:_SL_OUT.start + 4] = thrust
+    snap[:, _SL_OUT.start + 4:_SL_OUT.stop] = attention
+    i0 = _SL_INFO.start
+    snap[:, i0] = step
+    snap[:, i0 + 2] = tof_age_ms
+    snap[:, i0 + 3] = nbr_count
+    snap[:, i0 + 4] = mode
 
 
 _SL_ST, _SL_GOAL, _SL_NBR = group_slice("learnSt"), group_slice("learnGoal"), group_slice("learnNbr")
 _SL_TOF, _SL_OUT, _SL_INFO = group_slice("learnTof"), group_slice("learnOut"), group_slice("learnInfo")
+_SCALARS = [LOG_INDEX[k] for k in ("pm.vbat", "pm.state", "pm.batteryLevel", "supervisor.info", "radio.rssi",
+                                   "radio.isConnected", "sys.armed")]
+_MOTORS = [LOG_INDEX[f"motor.m{i}"] for i in range(1, 5)]
 
 
-def _euler_deg(q: np.ndarray) -> tuple[float, float, float]:
-    """Roll, pitch, yaw in degrees from a quaternion (x, y, z, w), ZYX convention."""
-    x, y, z, w = (float(v) for v in q)
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return math.degrees(roll), math.degrees(pitch), math.degrees(yaw)
+def _hold(pos: np.ndarray, yaw: float) -> np.ndarray:
+    d = np.zeros((4, 4))
+    d[0, :3], d[0, 3] = pos, yaw
+    return d
+
+
+def _euler_deg(q: np.ndarray) -> np.ndarray:
+    """(N, 3) roll, pitch, yaw in degrees from quaternions (N, 4) x, y, z, w (ZYX convention)."""
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.degrees(np.stack([roll, pitch, yaw], axis=1))

@@ -28,6 +28,15 @@ CONTROLLERS = ("auto", "learn", "sbc", "tracking", "kinematic")
 
 
 class VirtualFleet:
+    """One virtual Crazyflie per mission drone, in mission fleet order, on base_port + i.
+
+    controller: "auto" (the C-core LEARN policy when a trained policy exists, else the SBC),
+    "learn", "sbc", "tracking", or "kinematic" (no dynamics: drones sit on their goal).
+    world: "auto" (the real simulator; the kinematic stand-in only if it cannot be imported)
+    or "kinematic". faults: {drone index: {"fault": name, **kw}} applied at start (see inject).
+    start=False builds everything without starting the threads (then call `loop.step()`).
+    """
+
     def __init__(self, mission: Mission, *, base_port: int = 19850, host: str = "127.0.0.1",
                  controller: str = "auto", faults: dict[int, dict] | None = None, seed: int = 0,
                  world: str = "auto", start: bool = True):
@@ -75,6 +84,30 @@ class VirtualFleet:
         if fault not in FAULTS:
             raise FleetError(f"unknown fault {fault!r}: expected one of {', '.join(FAULTS)}")
         self.drones[drone_index].faults.apply(fault, **kw)
+
+    @property
+    def policy_hash(self) -> str | None:
+        """Hex hash of the policy the C core flies (what learn.hash reports), None without one."""
+        return getattr(self.flight, "policy_hash", None) or None
+
+    def set_param(self, drone_index: int, name: str, value: float) -> None:
+        """Change a param on the drone side and push the new value to the client (misc 1)."""
+        d = self.drones[drone_index]
+        if name not in d.params.toc.ids:
+            raise FleetError(f"drone {drone_index}: no param {name!r}")
+        from learn_hil.vcf import crtp
+
+        d.send(crtp.PARAM, 3, d.params.set_local(name, value))
+        d.notify()
+
+    def collisions(self) -> dict[str, list[int]]:
+        """Per-drone collision counters of the simulated world (zeros for the kinematic world)."""
+        fn = getattr(self.world, "collisions", None)
+        if fn is None:
+            z = [0] * len(self.drones)
+            return {"quad_quad": z, "quad_obstacle": z, "crashed": z}
+        with self.loop.lock:
+            return fn()
 
     def positions(self) -> np.ndarray:
         """(N, 3) true positions now."""

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from learn_hil import wire
-from learn_hil.vcf.drone import VirtualDrone
+from learn_hil.vcf.drone import VirtualDrone, write_snapshots
+from learn_hil.vcf.poly import goals_from_derivatives
 from learn_hil.vcf.world import yaw_of
 
 log = logging.getLogger(__name__)
@@ -65,6 +66,10 @@ class OnboardLoop:
         self.motors_on = np.zeros(n, dtype=bool)
         self.goals = np.zeros((n, 13))
         self.thrust = np.zeros((n, 4))
+        self._deriv = np.zeros((n, 4, 4))
+        self.snap = np.stack([d.snapshot for d in drones])  # (N, V): each drone's snapshot is a row view
+        for i, d in enumerate(drones):
+            d.snapshot = self.snap[i]
 
     def start(self) -> None:
         self._thread.start()
@@ -109,26 +114,27 @@ class OnboardLoop:
         t_ms = int(round(t_s * 1000))
         est = self.world.estimate()  # (N, 13)
         for i, d in enumerate(self.drones):
-            on, goal = d.begin_step(t_s, est[i, :3], yaw_of(est[i, 6:10]))
+            on, deriv = d.begin_step(t_s, est[i, :3], yaw_of(est[i, 6:10]))
             self.motors_on[i] = on
-            self.goals[i] = goal
+            self._deriv[i] = deriv
+        self.goals = goals_from_derivatives(self._deriv)
         out = self.flight.act(self, est, t_ms)
         self.thrust = np.where(self.motors_on[:, None], out.thrust, 0.0)
         self.world.step(self.thrust, self.motors_on, self.goals)
         mean = self.thrust.mean(axis=1)
+        mode = np.where(self.motors_on, out.mode, wire.MODE_IDLE)
         for i, d in enumerate(self.drones):
             d.battery.step(self.dt_s, float(mean[i]))
-            d.supervisor.flying = bool(self.motors_on[i])
-            d.supervisor.hl_active = d.hlc.active()
-            d.supervisor.hl_finished = d.hlc.trajectory_running and d.hlc.finished(t_s)
-            mode = out.mode[i] if self.motors_on[i] else wire.MODE_IDLE
-            if d.supervisor.locked:
-                mode = wire.MODE_EMERGENCY
-            d.write_snapshot(state13=est[i], goal13=self.goals[i], nbr12=out.neighbor_obs[i],
-                             tof_mm=out.tof_mm[i], thrust4=self.thrust[i], attention9=out.attention[i],
-                             step=self.tick, tof_age_ms=int(out.tof_age_ms[i]),
-                             nbr_count=int(out.nbr_count[i]), mode=int(mode), t_ms=t_ms,
-                             motors_on=bool(self.motors_on[i]))
+            sup = d.supervisor
+            sup.flying = bool(self.motors_on[i])
+            sup.hl_active = d.hlc.active()
+            sup.hl_finished = d.hlc.trajectory_running and d.hlc.finished(t_s)
+            if sup.locked:
+                mode[i] = wire.MODE_EMERGENCY
+        write_snapshots(self.snap, self.drones, est=est, goals=self.goals, nbr=out.neighbor_obs,
+                        tof_mm=out.tof_mm, thrust=self.thrust, attention=out.attention, step=self.tick,
+                        tof_age_ms=out.tof_age_ms, nbr_count=out.nbr_count, mode=mode, t_ms=t_ms,
+                        motors_on=self.motors_on)
         queued = 0
         for d in self.drones:
             queued += d.end_step(self.tick, t_ms)

@@ -9,12 +9,12 @@ The goal vector follows `layout.GOAL_DIM`: p, v, a, omega_body (flat outputs), y
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-GRAVITY_MPS2 = 9.81
 _POW = np.arange(8)
 # _DERIV[d][k] = k!/(k-d)! for k >= d: coefficient factor of the d-th derivative.
 _DERIV = np.array([[math.perm(k, d) if k >= d else 0 for k in range(8)] for d in range(5)], dtype=float)
@@ -29,23 +29,22 @@ class Plan:
     def total_s(self) -> float:
         return float(self.durations_s.sum())
 
-    def _locate(self, t_s: float) -> tuple[int, float]:
-        t = min(max(t_s, 0.0), self.total_s)
-        ends = np.cumsum(self.durations_s)
-        i = int(np.searchsorted(ends, t, side="left"))
-        i = min(i, len(self.durations_s) - 1)
-        start = ends[i] - self.durations_s[i]
-        return i, t - start
+    def __post_init__(self) -> None:
+        self._ends = np.cumsum(self.durations_s).tolist()
+        # (n, 5, 4, 8): coefficients of derivative d as polynomials in ascending powers of tau
+        dc = np.zeros((len(self.durations_s), 5, 4, 8))
+        for d in range(5):
+            dc[:, d, :, : 8 - d] = self.coeffs[:, :, d:] * _DERIV[d, d:]
+        self._dcoeffs = dc
 
     def derivatives(self, t_s: float, n: int = 5) -> np.ndarray:
         """(n, 4): derivatives 0..n-1 of x, y, z, yaw at t (clamped to the plan)."""
-        i, tau = self._locate(t_s)
-        c = self.coeffs[i]  # (4, 8)
-        out = np.empty((n, 4))
-        for d in range(n):
-            powers = np.where(_POW >= d, tau ** np.maximum(_POW - d, 0), 0.0)
-            out[d] = c @ (_DERIV[d] * powers)
-        if t_s > self.total_s or t_s < 0:  # held at the ends: derivatives vanish
+        total = self._ends[-1]
+        t = min(max(t_s, 0.0), total)
+        i = min(bisect.bisect_left(self._ends, t), len(self._ends) - 1)
+        tau = t - (self._ends[i] - float(self.durations_s[i]))
+        out = self._dcoeffs[i, :n] @ (tau ** _POW)
+        if t_s > total or t_s < 0:  # held at the ends: derivatives vanish
             out[1:] = 0.0
         return out
 
@@ -55,20 +54,16 @@ class Plan:
 
 
 def goal_from_derivatives(d: np.ndarray) -> np.ndarray:
-    """(13,) goal from derivatives (>= 4, 4) of (x, y, z, yaw): flat-output body rates."""
-    p, v, a, j = d[0, :3], d[1, :3], d[2, :3], d[3, :3]
-    yaw, yaw_rate = d[0, 3], d[1, 3]
-    thrust = a + np.array([0.0, 0.0, GRAVITY_MPS2])
-    norm = float(np.linalg.norm(thrust))
-    z_b = thrust / norm if norm > 1e-6 else np.array([0.0, 0.0, 1.0])
-    x_c = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    y_b = np.cross(z_b, x_c)
-    yn = float(np.linalg.norm(y_b))
-    y_b = y_b / yn if yn > 1e-9 else np.array([-math.sin(yaw), math.cos(yaw), 0.0])
-    x_b = np.cross(y_b, z_b)
-    h = (j - float(z_b @ j) * z_b) / max(norm, 1e-6)
-    omega = np.array([-float(h @ y_b), float(h @ x_b), yaw_rate * z_b[2]])
-    return np.concatenate([p, v, a, omega, [yaw]])
+    """(13,) goal from derivatives (>= 4, 4) of (x, y, z, yaw)."""
+    return goals_from_derivatives(np.asarray(d)[None, :4])[0]
+
+
+def goals_from_derivatives(d: np.ndarray) -> np.ndarray:
+    """(N, 13) goals from derivatives (N, 4, 4): the trajectory package's flat-output goal
+    (p, v, a, omega_body, yaw), so the fleet's goals are the sim's and training's exactly."""
+    from learn_hil.trajectory.flat import goal_from_derivatives as flat_goal
+
+    return flat_goal(np.asarray(d, dtype=float))
 
 
 def hermite7(duration_s: float, start: np.ndarray, end: np.ndarray) -> np.ndarray:

@@ -36,7 +36,6 @@ class SimWorld:
     def __init__(self, mission: Mission, seed: int = 0):
         from learn_hil.sim.dynamics import RigidBodyState
         from learn_hil.sim.simulator import Simulator
-
         from learn_hil.trajectory import PiecewisePolynomial
 
         hover = {}
@@ -149,7 +148,9 @@ class OnboardFlight:
         for i, d in enumerate(drones):
             p = d.params
             key = (p["learn.thrustOff"], p["learn.ablateNbr"], p["learn.tofAlpha"], p["learn.staleMs"])
-            self.controller_codes[i] = p["stabilizer.controller"]
+            # the app's controller flies when selected and enabled; anything else is the classic one
+            on = p["stabilizer.controller"] == wire.CONTROLLER_LEARN and p["learn.enable"] != 0
+            self.controller_codes[i] = wire.CONTROLLER_LEARN if on else wire.CONTROLLER_PID
             if self.policy is not None and key != self._params_seen[i]:
                 alpha = key[2] if 0.0 < key[2] <= 1.0 else 1.0
                 self.policy.set_params(i, thrust_offset=key[0], ablate_neighbors=bool(key[1]),
@@ -168,9 +169,7 @@ class OnboardFlight:
         use_learn = (self.controller_codes == wire.CONTROLLER_LEARN) & (self.policy is not None)
         if self.policy is not None:
             for mask, pos, vel, now_s in packets:
-                now_ms = int(round(now_s * 1000))
-                for r, s in zip(*np.nonzero(mask), strict=True):
-                    self.policy.neighbor_update(int(r), int(world.ids[s]), pos[r, s], vel[r, s], now_ms)
+                self._deliver(mask, pos, vel, int(round(now_s * 1000)))
             thrust, att, nbr, modes = self.policy.step_batch(est, loop.goals, t_ms, tof_mm=world.tof_mm,
                                                              tof_new=tof_new)
             out.thrust[:] = thrust
@@ -188,6 +187,29 @@ class OnboardFlight:
                 out.neighbor_obs[:] = world.sim.neighbor_obs[0]
                 out.nbr_count[:] = world.sim.neighbor_count[0]
         return out
+
+    def _deliver(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, now_ms: int) -> None:
+        """P2P packets (receiver r heard sender slot s) into the C core's neighbor tables.
+
+        Calls the C entry point with pointers into one float32 buffer (~1 us per packet instead of
+        ~20 us through `CorePolicy.neighbor_update`, which does the same with checks)."""
+        pol = self.policy
+        rs, ss = np.nonzero(mask)
+        if not len(rs):
+            return
+        lib, ctx = getattr(pol, "_lib", None), getattr(pol, "_c", None)
+        fn = getattr(lib, "learnCoreNeighborUpdate", None) if lib is not None else None
+        if fn is None or ctx is None:
+            for r, s in zip(rs, ss, strict=True):
+                pol.neighbor_update(int(r), int(self.world.ids[s]), pos[r, s], vel[r, s], now_ms)
+            return
+        buf = np.ascontiguousarray(np.stack([pos[rs, ss], vel[rs, ss]], axis=1), dtype=np.float32)  # (P, 2, 3)
+        base = buf.ctypes.data
+        ids = self.world.ids[ss].tolist()
+        ctxs = [ctx(int(r)) for r in rs.tolist()]
+        t = now_ms & 0xFFFFFFFF
+        for k in range(len(ctxs)):
+            fn(ctxs[k], ids[k] & 0xFF, base + 24 * k, base + 24 * k + 12, t)
 
     def _classic(self, est: np.ndarray, goals: np.ndarray) -> np.ndarray:
         from learn_hil.control.sbc import all_rows, nearest_obstacles

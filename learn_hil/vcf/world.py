@@ -2,7 +2,7 @@
 
 Used when the real simulator is unavailable (and as a cheap world for protocol tests). Same
 interface as `SimWorld` in `simworld.py`: `estimate()`, `step(thrust, motors_on, goals)`,
-`tof_mm`, `tof_new`, `neighbor_packets()`.
+`tof_mm`, `tof_new`, `pos`.
 """
 
 from __future__ import annotations
@@ -52,12 +52,6 @@ class KinematicWorld:
         self._step += 1
         self.t_s = self._step * self.dt_s
         self.tof_new[:] = self._step % self._tof_period == 0
-
-    def neighbor_packets(self) -> list[tuple[int, int]]:
-        """(receiver, sender) pairs delivered this step: everyone hears everyone at 50 Hz."""
-        if self._step % max(1, round(1.0 / (layout.NEIGHBOR_BROADCAST_HZ * self.dt_s))):
-            return []
-        return [(r, s) for r in range(self.n) for s in range(self.n) if r != s]
 
 
 def yaw_of(quat_xyzw: np.ndarray) -> float:

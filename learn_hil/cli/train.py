@@ -1,0 +1,60 @@
+"""`learn-hil train CONFIG`: train a LEARN policy (DAgger imitation of the SBC, optional PPO)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from learn_hil.cli._common import print_json
+
+
+def _fmt(record: dict) -> str:
+    keys = (("loss", "loss", ".4f"), ("beta", "beta", ".2f"), ("dataset", "data", "d"),
+            ("samples_per_s", "smp/s", ".0f"), ("eval_straight_line_quad_success", "SL", ".2f"),
+            ("eval_swap_goal_quad_success", "SG", ".2f"), ("hover_max_error_m", "hov_m", ".3f"),
+            ("reward", "R", ".3f"))
+    parts = []
+    for key, short, f in keys:
+        if key in record and record[key] is not None:
+            parts.append(f"{short}={format(record[key], f)}")
+    return " ".join(parts)
+
+
+def register(app: typer.Typer, bench: typer.Typer) -> None:
+    @app.command("train")
+    def train_cmd(config: Path = typer.Argument(..., help="training config YAML (see learn_hil/policies/default_train.yaml)"),
+                  device: str | None = typer.Option(None, help="cpu or cuda (default: the config's)"),
+                  out: Path = typer.Option(Path("train_runs/latest"), "--out", help="output directory"),
+                  seed: int | None = typer.Option(None, help="override the config's seed"),
+                  no_eval: bool = typer.Option(False, "--no-eval", help="skip held-out evaluation"),
+                  json: bool = typer.Option(False, "--json", help="print the summary as JSON")) -> None:
+        """Train: rollouts, checkpoints every iteration (out/*.pt, best.pt), curves in out/curves.csv."""
+        from tqdm import tqdm
+
+        from learn_hil.train.config import TrainConfigError, load_config
+        from learn_hil.train.trainer import train, with_seed
+
+        if device is not None and device not in ("cpu", "cuda"):
+            raise TrainConfigError(f"--device: expected cpu or cuda, got {device!r}")
+        cfg = with_seed(load_config(config), seed)
+        total = cfg.dagger.iterations + (cfg.ppo.iterations if cfg.ppo.enabled else 0)
+        bar = tqdm(total=total, desc="train", unit="it", disable=json, dynamic_ncols=True)
+
+        def progress(event: str, record: dict) -> None:
+            if event == "batch":
+                bar.set_postfix_str(f"rollout {record['kind']} {record['drone_steps_per_s']:.0f} drone-steps/s")
+                return
+            bar.update(1)
+            bar.set_postfix_str(f"{record['stage']} {_fmt(record)}")
+            bar.write(f"[{record['stage']} {record['iteration']:3d}] {_fmt(record)} "
+                      f"t={record.get('elapsed_total_s', 0):.0f}s")
+
+        summary = train(cfg, out, device=device, progress=progress, evaluate=not no_eval)
+        bar.close()
+        if json:
+            print_json({"out": str(out), "best": summary["best"], "train_s": summary["train_s"],
+                        "dagger": summary["dagger"], "ppo": summary.get("ppo")})
+        else:
+            print(f"done in {summary['train_s']:.0f} s; best {summary['best'].get('iteration')} "
+                  f"-> {summary['best'].get('path')} (score {summary['best'].get('score')})")

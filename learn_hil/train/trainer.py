@@ -1,0 +1,135 @@
+"""The training run: stage 1 (DAgger), optional stage 2 (PPO), checkpoints, evaluation, curves.
+
+Output directory layout::
+
+    out/config.yaml           the resolved config (with the seed actually used)
+    out/curves.csv            one row per iteration (losses, rollout stats, held-out metrics)
+    out/ckpt_XXX.pt           checkpoint of every iteration (stage 1: dagger_XXX, stage 2: ppo_XXX)
+    out/best.pt               the checkpoint with the best held-out score so far
+    out/summary.json          history, best iteration and its evaluation
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from learn_hil.train.config import TrainConfig
+
+
+class CurveLog:
+    """Appends iteration records to a CSV (the header grows as new keys appear)."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self.rows: list[dict] = []
+
+    def add(self, record: dict) -> None:
+        self.rows.append({k: v for k, v in record.items() if isinstance(v, (int, float, str, bool))})
+        keys: list[str] = []
+        for row in self.rows:
+            keys += [k for k in row if k not in keys]
+        with self.path.open("w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=keys)
+            writer.writeheader()
+            writer.writerows(self.rows)
+
+
+def flat_eval(result: dict) -> dict:
+    out = {}
+    for name, row in result.items():
+        key = name.replace("-", "_")
+        for col in ("quad_success", "overall_success", "incomplete", "qq_collision", "qo_collision"):
+            out[f"eval_{key}_{col}"] = row["learn"][col]
+    return out
+
+
+def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
+          progress: Callable[[str, dict], None] | None = None, max_steps: int | None = None,
+          evaluate: bool = True) -> dict:
+    """Run the configured stages; returns the summary dict (also written to out/summary.json).
+
+    progress(event, record) is called with event "batch" (a rollout finished) and "iteration".
+    """
+    import torch
+    import yaml
+
+    from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
+    from learn_hil.train.dagger import run_dagger
+    from learn_hil.train.evaluate import evaluate_policy, hover_error, score
+
+    torch.set_num_threads(1)  # tiny networks: one thread is fastest (and the cores are shared)
+    torch.manual_seed(cfg.seed)
+    device = device or cfg.device
+    if device == "cuda" and not torch.cuda.is_available():
+        from learn_hil.train.config import TrainConfigError
+
+        raise TrainConfigError("device: cuda requested but torch sees no CUDA device")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    curves = CurveLog(out / "curves.csv")
+    actor = fresh_actor(seed=cfg.seed, hidden=cfg.hidden).to(device)
+    best = {"score": -1.0, "iteration": None, "path": None, "eval": None}
+    t0 = time.perf_counter()
+    e = cfg.evaluation
+
+    def checkpoint_and_eval(record: dict, name: str, last: bool) -> None:
+        ck_path = out / f"{name}.pt"
+        meta = {"seed": cfg.seed, "config": cfg.to_dict(), "stage": record["stage"], "iteration": record["iteration"],
+                "loss": record.get("loss")}
+        record["hash"] = save_checkpoint(ck_path, actor.to("cpu"), meta=meta)
+        actor.to(device)
+        if evaluate and (record["iteration"] % e.every == 0 or last):
+            t_e = time.perf_counter()
+            res = evaluate_policy(actor.to("cpu"), e.scenarios, trials=e.worlds, drones=e.drones, seed=e.seed)
+            hov = hover_error(actor)
+            actor.to(device)
+            s = score(res)
+            record.update(flat_eval(res))
+            record.update({"eval_score": s, "hover_max_error_m": hov["max_error_last_m"],
+                           "eval_s": time.perf_counter() - t_e})
+            if s > best["score"] or (s == best["score"] and hov["max_error_last_m"] < 0.1):
+                best.update(score=s, iteration=f"{record['stage']}:{record['iteration']}", path=str(ck_path),
+                            eval=res, hover=hov)
+                save_checkpoint(out / "best.pt", actor.to("cpu"), meta={**meta, "eval_score": s})
+                actor.to(device)
+        record["elapsed_total_s"] = time.perf_counter() - t0
+        curves.add(record)
+        if progress is not None:
+            progress("iteration", record)
+
+    def on_dagger_iteration(record: dict) -> None:
+        checkpoint_and_eval(record, f"dagger_{record['iteration']:03d}", record["iteration"] == cfg.dagger.iterations - 1)
+
+    def on_batch(stats: dict) -> None:
+        if progress is not None:
+            progress("batch", stats)
+
+    summary: dict = {"config": cfg.to_dict()}
+    stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
+                        max_steps=max_steps)
+    summary["dagger"] = stage1["history"]
+    if cfg.ppo.enabled:
+        from learn_hil.train.ppo import run_ppo
+
+        def on_ppo_iteration(record: dict) -> None:
+            checkpoint_and_eval(record, f"ppo_{record['iteration']:03d}", record["iteration"] == cfg.ppo.iterations - 1)
+
+        summary["ppo"] = run_ppo(cfg, actor, device=device, on_iteration=on_ppo_iteration, max_steps=max_steps)["history"]
+    if best["path"] is None:  # evaluation off: the last checkpoint is the result
+        last = sorted(out.glob("*_[0-9][0-9][0-9].pt"))[-1]
+        best.update(path=str(last))
+        (out / "best.pt").write_bytes(last.read_bytes())
+    summary["best"] = {k: v for k, v in best.items()}
+    summary["train_s"] = time.perf_counter() - t0
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    return summary
+
+
+def with_seed(cfg: TrainConfig, seed: int | None) -> TrainConfig:
+    return cfg if seed is None else dataclasses.replace(cfg, seed=int(seed))
