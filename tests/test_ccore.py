@@ -189,3 +189,22 @@ def test_bad_inputs_raise_firmware_error(core):
         core.step(5, np.zeros(13), np.zeros(13), 0)
     with pytest.raises(FirmwareError, match="tof_alpha"):
         core.set_params(0, tof_alpha=0.0)
+
+
+def test_step_sequence_equals_stepwise(actor):
+    rng = np.random.default_rng(2)
+    t_steps = 40
+    states = rng.normal(size=(t_steps, 13)).astype(np.float32)
+    goals = rng.normal(size=(t_steps, 13)).astype(np.float32)
+    tof = rng.integers(0, 2500, (t_steps, 32)).astype(np.int16)
+    tof_new = np.arange(t_steps) % 7 == 0
+    now = 10 * np.arange(t_steps)
+    seq = CorePolicy(1, weights=actor)
+    thrust, att, nbr, modes = seq.step_sequence(0, states, goals, now, tof_mm=tof, tof_new=tof_new)
+    one = CorePolicy(1, weights=actor)
+    for t in range(t_steps):
+        if tof_new[t]:
+            one.set_tof_frame(0, tof[t])
+        th, at, _nb = one.step(0, states[t], goals[t], int(now[t]))
+        np.testing.assert_array_equal(thrust[t], th)
+        np.testing.assert_array_equal(att[t], at)

@@ -146,7 +146,6 @@ def test_stale_tof_hold_is_reproduced():
 
 def test_truncated_recording_replays(setup):
     from learn_hil.replay import replay_recording
-
     from learn_hil.telemetry import FlightRecorder, read_recording
 
     rec = read_recording(setup["py"])

@@ -273,3 +273,70 @@ def test_tf_encoding_values(tmp_path):
     assert [(m.timestamp.seconds, m.timestamp.nanos) for m in got] == [(0, 0), (1, 250_000_000), (3000, 500_000_000)]
     np.testing.assert_array_equal([[m.translation.x, m.translation.y, m.translation.z] for m in got], pos)
     assert all((m.rotation.z, m.rotation.w, m.child_frame_id) == (0.6, 0.8, "cf01") for m in got)
+
+
+def _check_mcap_structure(path: Path) -> int:
+    """What `mcap doctor` checks, with the mcap library: -> message count."""
+    import io
+
+    import zstandard
+    from mcap.reader import make_reader
+    from mcap.records import Message, MessageIndex
+    from mcap.stream_reader import StreamReader
+
+    data = path.read_bytes()
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        msgs = list(reader.iter_messages(log_time_order=True))
+    stats = summary.statistics
+    assert stats.message_count == len(msgs) > 0
+    assert stats.chunk_count == len(summary.chunk_indexes)
+    assert stats.channel_count == len(summary.channels) and stats.schema_count == len(summary.schemas)
+    per_channel: dict[int, int] = {}
+    for _s, ch, _m in msgs:
+        per_channel[ch.id] = per_channel.get(ch.id, 0) + 1
+    assert dict(stats.channel_message_counts) == per_channel
+    assert stats.message_start_time == min(m.log_time for _s, _c, m in msgs)
+    assert stats.message_end_time == max(m.log_time for _s, _c, m in msgs)
+    assert [m.log_time for _s, _c, m in msgs] == sorted(m.log_time for _s, _c, m in msgs)
+    n_indexed = 0
+    for ci in summary.chunk_indexes:
+        assert data[ci.chunk_start_offset] == 0x06
+        body = data[ci.chunk_start_offset + 9:ci.chunk_start_offset + ci.chunk_length]
+        start, end, usize = struct.unpack_from("<QQQ", body)
+        assert (start, end, usize) == (ci.message_start_time, ci.message_end_time, ci.uncompressed_size)
+        raw = zstandard.ZstdDecompressor().decompress(body[-ci.compressed_size:], max_output_size=usize)
+        assert len(raw) == usize
+        assert ci.message_index_offsets and all(o >= ci.chunk_start_offset + ci.chunk_length
+                                                 for o in ci.message_index_offsets.values())
+        for cid, off in ci.message_index_offsets.items():
+            assert data[off] == 0x07
+            (length,) = struct.unpack_from("<Q", data, off + 1)
+            from mcap.data_stream import ReadDataStream
+
+            mi = MessageIndex.read(ReadDataStream(io.BytesIO(data[off + 9:off + 9 + length])))
+            assert mi.channel_id == cid and mi.records
+            for log_time, rec_off in mi.records:
+                assert raw[rec_off] == 0x05
+                (rlen,) = struct.unpack_from("<Q", raw, rec_off + 1)
+                m = Message.read(ReadDataStream(io.BytesIO(raw[rec_off + 9:rec_off + 9 + rlen])), rlen)
+                assert (m.channel_id, m.log_time, m.publish_time) == (cid, log_time, log_time)
+                assert start <= log_time <= end
+            n_indexed += len(mi.records)
+    assert n_indexed == len(msgs)
+    streamed = [r for r in StreamReader(io.BytesIO(data)).records if isinstance(r, Message)]
+    assert len(streamed) == len(msgs)
+    seqs: dict[int, list[int]] = {}
+    for m in streamed:
+        seqs.setdefault(m.channel_id, []).append(m.sequence)
+    assert all(s == list(range(len(s))) for s in seqs.values())
+    return len(msgs)
+
+
+def test_mcap_summary_and_indexes_are_consistent(tmp_path):
+    path = tmp_path / "f.mcap"
+    _record(path, seconds=1.5, chunk_span_s=0.2)
+    n = _check_mcap_structure(path)
+    # 3 drones x 150 samples x (telemetry + tf), 2 events, 1 scene, 3 plans
+    assert n == 3 * 150 * 2 + 2 + 1 + 3

@@ -8,6 +8,7 @@ import socket
 import struct
 import time
 
+import numpy as np
 import pytest
 
 from learn_hil.mission import Drone, Mission
@@ -358,4 +359,27 @@ def test_every_request_answered_once_under_log_load(fleet):
         logs += d[0] >> 4 == 5
     assert raw.recv(2, 1, 0.2) is None  # nothing answered twice
     raw.rpc(5, 1, b"\x05")
+    raw.close()
+
+
+def test_low_level_setpoints_take_priority(fleet):
+    raw = Raw(fleet.ports[0])
+    raw.rpc(8, 0, struct.pack("<BBff?f", 7, 0, 1.0, 0.0, False, 0.3))  # HL takeoff
+    time.sleep(0.4)
+    assert fleet.positions()[0, 2] > 0.9
+    for _ in range(3):  # a position setpoint overrides (and stops) the HL commander
+        raw.send(7, 0, b"\x07" + struct.pack("<ffff", 0.2, 0.3, 0.7, 0.0))
+        time.sleep(0.05)
+    time.sleep(0.05)
+    assert np.allclose(fleet.positions()[0], [0.2, 0.3, 0.7], atol=1e-6)
+    assert not fleet.drones[0].hlc.active()
+    raw.send(3, 0, struct.pack("<fffH", 0.0, 0.0, 0.0, 0))  # cflib's zero setpoint on close
+    time.sleep(0.6)
+    assert fleet.positions()[0, 2] == 0.0  # motors off: fell to the floor
+    raw.send(7, 1, b"\x00" + struct.pack("<I", 0))  # notify stop: back to the (idle) HL commander
+    time.sleep(0.05)
+    assert fleet.drones[0].lowlevel is None
+    assert raw.rpc(8, 0, struct.pack("<BBff?f", 7, 0, 0.5, 0.0, False, 0.2)) == b"\x07\x00\x00\x00"
+    time.sleep(0.4)
+    assert fleet.positions()[0, 2] > 0.45
     raw.close()

@@ -506,27 +506,43 @@ uint8_t learnCoreStep(learn_ctx_t *ctx, const float state[LEARN_STATE_DIM], cons
   return ctx->mode;
 }
 
+/* One row of a batch / sequence: optional new inputs, then the step. */
+static void stepRow(learn_ctx_t *ctx, size_t r, const float *states, const float *goals, const uint32_t *now_ms,
+                    const int16_t *tof_mm, const uint8_t *tof_new, const float *nbr_obs, const uint8_t *nbr_new,
+                    float *thrust, float *attention, float *nbr_out, uint8_t *modes) {
+  if (tof_mm != NULL && tof_new != NULL && tof_new[r]) {
+    learnCoreSetTofFrame(ctx, &tof_mm[r * LEARN_TOF_DIM], NULL);
+  }
+  if (nbr_obs != NULL && nbr_new != NULL && nbr_new[r]) {
+    learnCoreSetNeighborObs(ctx, &nbr_obs[r * LEARN_NEIGHBOR_DIM]);
+  }
+  const uint8_t mode = learnCoreStep(ctx, &states[r * LEARN_STATE_DIM], &goals[r * LEARN_GOAL_DIM], now_ms[r],
+                                     &thrust[r * LEARN_ACTION_DIM], &attention[r * LEARN_ATTENTION_DIM]);
+  if (nbr_out != NULL) {
+    learnCoreNeighborObs(ctx, &nbr_out[r * LEARN_NEIGHBOR_DIM]);
+  }
+  if (modes != NULL) {
+    modes[r] = mode;
+  }
+}
+
 void learnCoreStepBatch(learn_ctx_t *ctxs, int32_t n, const float *states, const float *goals,
                         const uint32_t *now_ms, const int16_t *tof_mm, const uint8_t *tof_new,
                         const float *nbr_obs, const uint8_t *nbr_new, float *thrust, float *attention,
                         float *nbr_out, uint8_t *modes) {
   for (int32_t d = 0; d < n; d++) {
-    learn_ctx_t *ctx = &ctxs[d];
-    if (tof_mm != NULL && tof_new != NULL && tof_new[d]) {
-      learnCoreSetTofFrame(ctx, &tof_mm[(size_t)d * LEARN_TOF_DIM], NULL);
-    }
-    if (nbr_obs != NULL && nbr_new != NULL && nbr_new[d]) {
-      learnCoreSetNeighborObs(ctx, &nbr_obs[(size_t)d * LEARN_NEIGHBOR_DIM]);
-    }
-    const uint8_t mode = learnCoreStep(ctx, &states[(size_t)d * LEARN_STATE_DIM], &goals[(size_t)d * LEARN_GOAL_DIM],
-                                       now_ms[d], &thrust[(size_t)d * LEARN_ACTION_DIM],
-                                       &attention[(size_t)d * LEARN_ATTENTION_DIM]);
-    if (nbr_out != NULL) {
-      learnCoreNeighborObs(ctx, &nbr_out[(size_t)d * LEARN_NEIGHBOR_DIM]);
-    }
-    if (modes != NULL) {
-      modes[d] = mode;
-    }
+    stepRow(&ctxs[d], (size_t)d, states, goals, now_ms, tof_mm, tof_new, nbr_obs, nbr_new, thrust, attention,
+            nbr_out, modes);
+  }
+}
+
+void learnCoreStepSequence(learn_ctx_t *ctx, int32_t n_steps, const float *states, const float *goals,
+                           const uint32_t *now_ms, const int16_t *tof_mm, const uint8_t *tof_new,
+                           const float *nbr_obs, const uint8_t *nbr_new, float *thrust, float *attention,
+                           float *nbr_out, uint8_t *modes) {
+  for (int32_t t = 0; t < n_steps; t++) {
+    stepRow(ctx, (size_t)t, states, goals, now_ms, tof_mm, tof_new, nbr_obs, nbr_new, thrust, attention, nbr_out,
+            modes);
   }
 }
 

@@ -125,6 +125,13 @@ void learnCoreStepBatch(learn_ctx_t *ctxs, int32_t n, const float *states, const
                         const float *nbr_obs, const uint8_t *nbr_new, float *thrust, float *attention,
                         float *nbr_out, uint8_t *modes);
 
+/* One drone through n_steps consecutive steps in one call (replay of a recording); same arrays as
+ * learnCoreStepBatch with rows = time steps. */
+void learnCoreStepSequence(learn_ctx_t *ctx, int32_t n_steps, const float *states, const float *goals,
+                           const uint32_t *now_ms, const int16_t *tof_mm, const uint8_t *tof_new,
+                           const float *nbr_obs, const uint8_t *nbr_new, float *thrust, float *attention,
+                           float *nbr_out, uint8_t *modes);
+
 /* The neighbor observation fed at the last step (12 floats), and the full 62-float observation. */
 void learnCoreNeighborObs(const learn_ctx_t *ctx, float out[LEARN_NEIGHBOR_DIM]);
 void learnCoreObservation(const learn_ctx_t *ctx, float out[LEARN_OBS_DIM]);

@@ -33,6 +33,9 @@ def _print_openloop(rep: dict) -> None:
     for d, why in rep["skipped"].items():
         print(f"  drone {d} skipped: {why}")
     for impl, v in rep["verdict"].items():
+        if v["max_abs"] is None:
+            print(f"verdict {impl}: {v['verdict'].upper()}")
+            continue
         print(f"verdict {impl}: {v['verdict'].upper()} (max |d| {v['max_abs']:.2e}, tolerance {rep['tolerance']:g})")
 
 

@@ -22,6 +22,7 @@ import osqp
 import scipy.sparse as sp
 
 OSQP_INF = 1e30  # OSQP_INFTY
+_MAX_INFEASIBLE_ROUNDS = 3  # solves per call when blocks are found infeasible
 _SOLVED = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
 _INFEASIBLE = (
     osqp.SolverStatus.OSQP_PRIMAL_INFEASIBLE,
@@ -31,8 +32,8 @@ _SETTINGS = dict(
     verbose=False,
     eps_abs=1e-6,
     eps_rel=1e-6,
-    eps_prim_inf=1e-6,
-    max_iter=4000,
+    eps_prim_inf=1e-4,
+    max_iter=400,  # feasible blocks converge in ~25-75 warm-started iterations; bounds the bad cases
     polishing=False,
     warm_starting=True,
 )
@@ -98,7 +99,7 @@ class _BlockOSQP:
         feasible = np.ones(self.n_problems, dtype=bool)
         lower, upper = _bounds(self.box, b, active)
         iterations = 0
-        for _ in range(self.n_problems + 1):
+        for _ in range(_MAX_INFEASIBLE_ROUNDS):
             self._solver.update(l=lower.ravel(), u=upper.ravel())
             res = self._solver.solve(raise_error=False)
             iterations += res.info.iter
@@ -118,8 +119,10 @@ class _BlockOSQP:
             upper[~feasible, 3:] = OSQP_INF
         x = np.asarray(res.x, dtype=float).reshape(self.n_problems, 3)
         y = np.asarray(res.y, dtype=float).reshape(self.n_problems, -1)
-        if status not in _SOLVED:  # max-iterations or similar: keep what satisfies the rows
-            feasible &= _satisfied(x, g, b, active, self.box)
+        if status not in _SOLVED:
+            # max iterations (or still infeasible after the rounds): the blocks are independent in
+            # ADMM, so a block whose x meets its rows has converged; the others have no solution
+            feasible &= _satisfied(x, g, b, active, self.box, tol=1e-3)
         return x, y, feasible, iterations, status.name
 
 

@@ -41,6 +41,7 @@ _SIGNATURES = {
     "learnCoreSetSelfId": (None, [_P, _I32]),
     "learnCoreStep": (_U8, [_P, _P, _P, _U32, _P, _P]),
     "learnCoreStepBatch": (None, [_P, _I32, _P, _P, _P, _P, _P, _P, _P, _P, _P, _P, _P]),
+    "learnCoreStepSequence": (None, [_P, _I32, _P, _P, _P, _P, _P, _P, _P, _P, _P, _P, _P]),
     "learnCoreNeighborObs": (None, [_P, _P]),
     "learnCoreObservation": (None, [_P, _P]),
     "learnCoreNeighborCount": (_U8, [_P]),
@@ -193,15 +194,7 @@ class CorePolicy:
         self._lib.learnCoreNeighborObs(c, _ptr(nbr))
         return thrust, attention, nbr
 
-    def step_batch(self, states, goals, now_ms, *, tof_mm=None, tof_new=None, neighbor_obs=None,
-                   neighbor_new=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Step all drones in one C call.
-
-        states, goals (n, 13); now_ms scalar or (n,); optional tof_mm (n, 32) int16 with tof_new (n,)
-        bool, neighbor_obs (n, 12) with neighbor_new (n,) bool. Returns thrust (n, 4), attention
-        (n, 9), neighbor_obs fed (n, 12) float32 and mode (n,) uint8.
-        """
-        n = self.n_drones
+    def _rows(self, n: int, states, goals, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new):
         st = np.ascontiguousarray(np.asarray(states, np.float32).reshape(n, layout.STATE_DIM))
         gl = np.ascontiguousarray(np.asarray(goals, np.float32).reshape(n, layout.GOAL_DIM))
         now = np.ascontiguousarray(np.broadcast_to(np.asarray(now_ms, np.int64) & 0xFFFFFFFF, (n,))
@@ -215,14 +208,36 @@ class CorePolicy:
             nobs = np.ascontiguousarray(np.asarray(neighbor_obs, np.float32).reshape(n, layout.NEIGHBOR_DIM))
             nnew = np.ascontiguousarray(np.ones(n, np.uint8) if neighbor_new is None
                                         else np.asarray(neighbor_new).reshape(n).astype(np.uint8))
-        thrust = np.empty((n, layout.ACTION_DIM), np.float32)
-        attention = np.empty((n, layout.ATTENTION_DIM), np.float32)
-        nbr_out = np.empty((n, layout.NEIGHBOR_DIM), np.float32)
-        modes = np.empty(n, np.uint8)
-        self._lib.learnCoreStepBatch(self._base, n, _ptr(st), _ptr(gl), _ptr(now), _ptr(tmm), _ptr(tnew),
-                                     _ptr(nobs), _ptr(nnew), _ptr(thrust), _ptr(attention), _ptr(nbr_out),
-                                     _ptr(modes))
-        return thrust, attention, nbr_out, modes
+        outs = (np.empty((n, layout.ACTION_DIM), np.float32), np.empty((n, layout.ATTENTION_DIM), np.float32),
+                np.empty((n, layout.NEIGHBOR_DIM), np.float32), np.empty(n, np.uint8))
+        args = (_ptr(st), _ptr(gl), _ptr(now), _ptr(tmm), _ptr(tnew), _ptr(nobs), _ptr(nnew),
+                *(_ptr(o) for o in outs))
+        return args, outs
+
+    def step_batch(self, states, goals, now_ms, *, tof_mm=None, tof_new=None, neighbor_obs=None,
+                   neighbor_new=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Step all drones in one C call.
+
+        states, goals (n, 13); now_ms scalar or (n,); optional tof_mm (n, 32) int16 with tof_new (n,)
+        bool, neighbor_obs (n, 12) with neighbor_new (n,) bool. Returns thrust (n, 4), attention
+        (n, 9), neighbor_obs fed (n, 12) float32 and mode (n,) uint8.
+        """
+        n = self.n_drones
+        args, outs = self._rows(n, states, goals, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new)
+        self._lib.learnCoreStepBatch(self._base, n, *args)
+        return outs
+
+    def step_sequence(self, drone: int, states, goals, now_ms, *, tof_mm=None, tof_new=None, neighbor_obs=None,
+                      neighbor_new=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Run `drone` through T consecutive steps in one C call (replay of a recording).
+
+        Same arrays as `step_batch` with rows = time steps: states, goals (T, 13), now_ms (T,),
+        tof_mm (T, 32) + tof_new (T,), neighbor_obs (T, 12) + neighbor_new (T,).
+        """
+        n = int(np.asarray(states).reshape(-1, layout.STATE_DIM).shape[0])
+        args, outs = self._rows(n, states, goals, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new)
+        self._lib.learnCoreStepSequence(self._c(drone), n, *args)
+        return outs
 
     # --- introspection --------------------------------------------------------------------
     def observation(self, drone: int) -> np.ndarray:

@@ -47,6 +47,11 @@ def run_bench(*, drones: int = 8, duration_s: float = 20.0, naive_samples: int =
             res = fn()
             return time.perf_counter() - t, res
 
+        from learn_hil.replay.policies import torch_threads
+
+        threads = torch_threads(1)
+        threads.__enter__()
+        replay_python(actor, inputs[0], **params)  # warm-up (first torch calls allocate)
         wall_py, _ = timed(lambda: [replay_python(actor, i, **params) for i in inputs])
         core_cache: dict = {}
 
@@ -66,6 +71,7 @@ def run_bench(*, drones: int = 8, duration_s: float = 20.0, naive_samples: int =
         wall_py_naive, _ = timed(lambda: replay_python_naive(actor, part, **params))
         core1 = CorePolicy(1, weights=actor)
         wall_c_naive, _ = timed(lambda: replay_c_naive(core1, part, **params))
+        threads.__exit__(None, None, None)
         per_py_naive = wall_py_naive / k * samples
         per_c_naive = wall_c_naive / k * samples
         for name, wall, base in (("python batched", wall_py, per_py_naive), ("c segmented", wall_c, per_c_naive),

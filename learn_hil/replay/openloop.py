@@ -107,10 +107,11 @@ def replay_recording(path_or_recording, policy: str | Path | None = None, *,
     }
     outputs: dict[str, list[dict]] = {}
     if "python" in implementations:
-        from learn_hil.replay.policies import replay_python
+        from learn_hil.replay.policies import replay_python, torch_threads
 
         t0 = time.perf_counter()
-        outputs["python"] = [replay_python(actor, i, **params) for i in inputs]
+        with torch_threads(1):
+            outputs["python"] = [replay_python(actor, i, **params) for i in inputs]
         report["timing"]["python_s"] = time.perf_counter() - t0
     if "c" in implementations and inputs:
         from learn_hil.onboard.ccore import CorePolicy
@@ -135,7 +136,10 @@ def replay_recording(path_or_recording, policy: str | Path | None = None, *,
             entry["outputs"] = {impl: outs[d] for impl, outs in outputs.items()}
         report["drones"][str(inp.drone_id)] = entry
     verdicts = {}
-    for impl in outputs:
+    for impl in implementations:
+        if not inputs:  # nothing replayable (e.g. `sim --record` logs no policy inputs)
+            verdicts[impl] = {"max_abs": None, "verdict": "no replayable drone"}
+            continue
         worst = max((e[impl]["max_abs"] for e in report["drones"].values()), default=0.0)
         verdicts[impl] = {"max_abs": worst, "verdict": "match" if worst <= tol else "diverged"}
     report["verdict"] = verdicts

@@ -16,6 +16,8 @@ on, tof_alpha < 1, the filter state carries over frames and the timeline runs as
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
 from learn_hil import wire
@@ -24,6 +26,19 @@ from learn_hil.onboard.observation import build_observation, filter_tof, tof_mm_
 from learn_hil.replay.inputs import DroneInputs, last_index
 
 CHUNK_ROWS = 65536
+
+
+@contextlib.contextmanager
+def torch_threads(n: int = 1):
+    """Run torch with `n` intra-op threads (small matrices: threads only contend), then restore."""
+    import torch
+
+    old = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(old)
 
 
 def filtered_tof_m(inp: DroneInputs, tof_alpha: float = 1.0) -> np.ndarray:

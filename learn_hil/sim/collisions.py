@@ -34,16 +34,23 @@ SPEED_FACTOR = (0.2, 0.8)  # paper: speed reduced by 20-80 %
 VEL_NOISE_RATIO = 0.1  # our choice: the paper says "random noise"
 
 
+def _norm(v: np.ndarray) -> np.ndarray:
+    """(K, D) -> (K, 1) Euclidean norms."""
+    return np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
+
+
 def _random_spin(rng: np.random.Generator, n: int, lo_hi: tuple[float, float]) -> np.ndarray:
     d = rng.standard_normal((n, 3))
-    d /= np.linalg.norm(d, axis=1, keepdims=True) + 1e-12
-    return d * rng.uniform(lo_hi[0], lo_hi[1], size=(n, 1))
+    d *= rng.uniform(lo_hi[0], lo_hi[1], size=(n, 1)) / (_norm(d) + 1e-12)
+    return d
 
 
 def _perturb(v: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    speed = np.linalg.norm(v, axis=1, keepdims=True)
-    v = v + rng.standard_normal(v.shape) * (VEL_NOISE_RATIO * speed)
-    return v * rng.uniform(SPEED_FACTOR[0], SPEED_FACTOR[1], size=(v.shape[0], 1))
+    noise = rng.standard_normal(v.shape)
+    noise *= VEL_NOISE_RATIO * _norm(v)
+    v = v + noise
+    v *= rng.uniform(SPEED_FACTOR[0], SPEED_FACTOR[1], size=(v.shape[0], 1))
+    return v
 
 
 class Collisions:
@@ -52,6 +59,9 @@ class Collisions:
     Counters (int, (W, N)): qq_collisions, qo_collisions, wall_collisions, floor_collisions;
     qq_pair_collisions (W, N, N) symmetric; crashed (W, N) bool (touched the floor);
     collided (W, N) bool: any quad-quad, quad-obstacle, wall or floor event so far.
+
+    Each check is a vectorised broad phase (distance matrices, box bounds) that ends in one
+    `any`; the per-contact response runs only for the drones in contact.
     """
 
     def __init__(self, n_worlds: int, n_drones: int, obstacle_xy: np.ndarray, obstacle_r: np.ndarray,
@@ -75,6 +85,20 @@ class Collisions:
         self.crashed = np.zeros((w, n), dtype=bool)
         self.collided = np.zeros((w, n), dtype=bool)
         self._eye = np.eye(n, dtype=bool)[None]
+        self._not_eye = ~self._eye
+        arm = params.arm_m
+        qq = 2.0 * arm
+        self._qq_d2 = qq * qq + 1e-15
+        reach = obstacle_r + arm
+        self._qo_reach2 = np.where(obstacle_mask, reach * reach, -1.0)[:, None, :]  # (W, 1, O); -1: no slot
+        # box of the drone centres without a wall / ceiling contact; the floor is z <= 0, i.e.
+        # z < the smallest positive float
+        self._upper = np.concatenate([self.room[:, :2] / 2.0 - arm, self.room[:, 2:3] - arm], axis=1)[:, None, :]
+        self._lower = np.concatenate([-(self.room[:, :2] / 2.0 - arm), np.full((w, 1), np.nextafter(0.0, 1.0))],
+                                     axis=1)[:, None, :]
+        self._qq_any = False  # a contact of the previous check (the onset bookkeeping needs the update)
+        self._qo_any = False
+        self._box_any = False
 
     def apply(self, st: RigidBodyState, rng: np.random.Generator, dt_s: float) -> None:
         """Detect contacts, count onsets and apply the responses to `st` in place."""
@@ -83,63 +107,72 @@ class Collisions:
         vel = st.vel.reshape(w, n, 3)
         omega = st.omega.reshape(w, n, 3)
         arm = self.params.arm_m
+        event = False
         if n > 1:
-            self._quad_quad(pos, vel, omega, rng, 2.0 * arm)
+            event |= self._quad_quad(pos, vel, omega, rng)
         if self.obstacle_xy.shape[1]:
-            self._quad_obstacle(pos, vel, omega, rng, arm)
-        self._walls(pos, vel, omega, rng, arm, dt_s)
-        self.collided |= (self.qq_collisions > 0) | (self.qo_collisions > 0) | (
-            self.wall_collisions > 0) | self.crashed
+            event |= self._quad_obstacle(pos, vel, omega, rng, arm)
+        event |= self._walls(pos, vel, omega, rng, arm, dt_s)
+        if event:
+            self.collided |= (self.qq_collisions > 0) | (self.qo_collisions > 0) | (
+                self.wall_collisions > 0) | self.crashed
 
-    def _quad_quad(self, pos, vel, omega, rng, dist_m: float) -> None:
+    def _quad_quad(self, pos, vel, omega, rng) -> bool:
         dp = pos[:, :, None, :] - pos[:, None, :, :]  # (W, N, N, 3): i - j
         d2 = np.einsum("wijk,wijk->wij", dp, dp)
-        d2[:, self._eye[0]] = np.inf
-        contact = d2 <= dist_m * dist_m + 1e-15
-        if not contact.any() and not self.qq_contact.any():
-            return
+        contact = d2 <= self._qq_d2
+        contact &= self._not_eye
+        if not contact.any():
+            if self._qq_any:
+                self.qq_contact = contact
+                self._qq_any = False
+            return False
+        self._qq_any = True
         onset = contact & ~self.qq_contact
         self.qq_contact = contact
-        if onset.any():
+        event = bool(onset.any())
+        if event:
             self.qq_collisions += onset.sum(axis=2)
             self.qq_pair_collisions += onset
         hit = contact.any(axis=2)  # (W, N)
-        if not hit.any():
-            return
         wi, ii = np.nonzero(hit)
+        d2[:, self._eye[0]] = np.inf
         jj = np.argmin(d2[wi, ii], axis=1)
         d = dp[wi, ii, jj]
-        normal = d / (np.linalg.norm(d, axis=1, keepdims=True) + 1e-12)
+        normal = d / (_norm(d) + 1e-12)
         vrel = vel[wi, ii] - vel[wi, jj]
         vn = np.einsum("ij,ij->i", vrel, normal)
         go = vn < 0  # approaching
         if not go.any():
-            return
+            return event
         wi, ii, normal, vn = wi[go], ii[go], normal[go], vn[go]
         new_v = vel[wi, ii] - vn[:, None] * normal  # exchange of normal components
         vel[wi, ii] = _perturb(new_v, rng)
         omega[wi, ii] = _random_spin(rng, len(wi), QQ_SPIN_RADPS)
+        return event
 
-    def _quad_obstacle(self, pos, vel, omega, rng, arm: float) -> None:
+    def _quad_obstacle(self, pos, vel, omega, rng, arm: float) -> bool:
         dxy = pos[:, :, None, :2] - self.obstacle_xy[:, None, :, :]  # (W, N, O, 2)
         hd2 = np.einsum("wnok,wnok->wno", dxy, dxy)
-        reach = self.obstacle_r[:, None, :] + arm
-        contact = (hd2 <= reach * reach) & self.obstacle_mask[:, None, :]
-        if not contact.any() and not self.qo_contact.any():
-            return
+        contact = hd2 <= self._qo_reach2
+        if not contact.any():
+            if self._qo_any:
+                self.qo_contact = contact
+                self._qo_any = False
+            return False
+        self._qo_any = True
         onset = contact & ~self.qo_contact
         self.qo_contact = contact
-        if onset.any():
+        event = bool(onset.any())
+        if event:
             self.qo_collisions += onset.sum(axis=2)
         hit = contact.any(axis=2)
-        if not hit.any():
-            return
         wi, ii = np.nonzero(hit)
         reach_k = self.obstacle_r[wi] + arm  # (K, O)
         gap = np.where(contact[wi, ii], np.sqrt(hd2[wi, ii]) - reach_k, np.inf)
         kk = np.argmin(gap, axis=1)
         d = dxy[wi, ii, kk]
-        dn = np.linalg.norm(d, axis=1, keepdims=True)
+        dn = _norm(d)
         normal = np.where(dn > 1e-9, d / np.maximum(dn, 1e-12), np.array([1.0, 0.0]))
         r_out = reach_k[np.arange(len(kk)), kk][:, None] + 1e-6
         pos[wi, ii, :2] = self.obstacle_xy[wi, kk] + normal * r_out
@@ -147,27 +180,36 @@ class Collisions:
         vn = np.einsum("ij,ij->i", v[:, :2], normal)
         go = vn < 0
         if not go.any():
-            return
+            return event
         wi, ii, normal, vn, v = wi[go], ii[go], normal[go], vn[go], v[go]
         v[:, :2] -= 2.0 * vn[:, None] * normal
         vel[wi, ii] = _perturb(v, rng)
         omega[wi, ii] = _random_spin(rng, len(wi), QO_SPIN_RADPS)
+        return event
 
-    def _walls(self, pos, vel, omega, rng, arm: float, dt_s: float) -> None:
-        half = self.room[:, None, :2] / 2.0 - arm  # (W, 1, 2)
-        ceil = self.room[:, None, 2] - arm  # (W, 1)
-        z = pos[:, :, 2]
-        if not (self.wall_contact.any() or self.floor_contact.any() or (z <= 0.0).any() or (z > ceil).any()
-                or (np.abs(pos[:, :, :2]) > half).any()):
-            return  # fast path: nobody near a wall, the ceiling or the floor
-        out_hi = pos[:, :, :2] > half
-        out_lo = pos[:, :, :2] < -half
-        over = pos[:, :, 2] > ceil
+    def _walls(self, pos, vel, omega, rng, arm: float, dt_s: float) -> bool:
+        outside = pos > self._upper
+        outside |= pos < self._lower
+        if not outside.any():  # fast path: nobody touches a wall, the ceiling or the floor
+            if self._box_any:
+                self.wall_contact = np.zeros_like(self.wall_contact)
+                self.floor_contact = np.zeros_like(self.floor_contact)
+                self._box_any = False
+            return False
+        self._box_any = True
+        event = False
+        half = self._upper[:, :, :2]  # (W, 1, 2)
+        ceil = self._upper[:, :, 2]  # (W, 1)
+        out_hi = outside[:, :, :2] & (pos[:, :, :2] > 0)
+        out_lo = outside[:, :, :2] & (pos[:, :, :2] < 0)
+        over = outside[:, :, 2] & (pos[:, :, 2] > 0)
         wall = out_hi.any(axis=2) | out_lo.any(axis=2) | over
         onset = wall & ~self.wall_contact
         self.wall_contact = wall
         if wall.any():
-            self.wall_collisions += onset
+            if onset.any():
+                event = True
+                self.wall_collisions += onset
             outward = (out_hi & (vel[:, :, :2] > 0)) | (out_lo & (vel[:, :, :2] < 0))
             up = over & (vel[:, :, 2] > 0)
             flip = np.concatenate([outward, up[:, :, None]], axis=2)  # (W, N, 3)
@@ -183,14 +225,16 @@ class Collisions:
         onset = floor & ~self.floor_contact
         self.floor_contact = floor
         if floor.any():
+            event = True  # crashed is set (again) while on the floor
             self.floor_collisions += onset
             self.crashed |= floor
             wi, ii = np.nonzero(floor)
             pos[wi, ii, 2] = 0.0
             v = vel[wi, ii]
             v[:, 2] = np.maximum(v[:, 2], 0.0)
-            speed = np.linalg.norm(v[:, :2], axis=1, keepdims=True)
+            speed = _norm(v[:, :2])
             decel = FLOOR_FRICTION * self.params.gravity_mps2 * dt_s
             v[:, :2] *= np.maximum(0.0, 1.0 - decel / np.maximum(speed, 1e-12))
             vel[wi, ii] = v
             omega[wi, ii] = 0.0
+        return event

@@ -196,7 +196,8 @@ class Dynamics:
             ww = np.multiply(w[:, :, None], w[:, None, :]).reshape(m, 9)
             w += wrench[k, :, 1:]
             w -= ww @ self._gyro_dt
-            np.clip(w, -self.rate_clip, self.rate_clip, out=w)
+            np.minimum(w, self.rate_clip, out=w)
+            np.maximum(w, -self.rate_clip, out=w)
             np.multiply(w, 0.5 * self.dt_s, out=phi[k])  # half rotation vector
         # exponential maps of all sub-steps as unit quaternions q = (sin(t/2) phi/t, cos(t/2))
         half = np.sqrt(np.einsum("kmi,kmi->km", phi, phi))
@@ -216,10 +217,11 @@ class Dynamics:
             rot = rot @ inc[k]
         # translation over all sub-steps in closed form of the step-by-step recursion
         st.pos += st.vel * c["p_from_v0"]
-        st.pos += np.tensordot(c["cp"], acc, axes=1)
+        acc_flat = acc.reshape(n_steps, m * 3)
+        st.pos += (c["cp"] @ acc_flat).reshape(m, 3)
         st.pos += c["grav_p"]
         st.vel *= c["v_decay"]
-        st.vel += np.tensordot(c["cv"], acc, axes=1)
+        st.vel += (c["cv"] @ acc_flat).reshape(m, 3)
         st.vel += c["grav_v"]
         before = st.steps
         st.steps += n_steps

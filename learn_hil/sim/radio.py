@@ -18,7 +18,7 @@ import numpy as np
 
 from learn_hil.errors import SimulationError
 from learn_hil.onboard import layout
-from learn_hil.onboard.neighbors import NeighborTable, neighbor_observation
+from learn_hil.onboard.neighbors import NeighborTable, ids_ascending, neighbor_observation
 
 
 @dataclass(frozen=True)
@@ -38,7 +38,12 @@ class RadioConfig:
 
 
 class Radio:
-    """Broadcast scheduler, in-flight packets and the neighbor tables of W x N drones."""
+    """Broadcast scheduler, in-flight packets and the neighbor tables of W x N drones.
+
+    Cheap when nothing happens: the earliest due broadcast and a lower bound of the oldest
+    table entry are kept as scalars, so a control step without a broadcast, a delivery or an
+    expiry costs a few comparisons.
+    """
 
     def __init__(self, n_worlds: int, n_drones: int, ids: np.ndarray, config: RadioConfig,
                  rng: np.random.Generator):
@@ -49,6 +54,7 @@ class Radio:
         self.next_send_s = rng.uniform(0.0, self.period_s, size=(n_worlds, n_drones))
         ids = np.asarray(ids).reshape(n_worlds, n_drones)
         self.table = NeighborTable(n_worlds * n_drones, np.repeat(ids, n_drones, axis=0))
+        self._sorted_ids = ids_ascending(self.table.ids)
         self._not_self = ~np.eye(n_drones, dtype=bool)[None]  # (1, N_recv, N_send)
         self._in_flight: deque[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = deque()
         self.obs = np.zeros((n_worlds, n_drones, layout.NEIGHBOR_DIM), dtype=np.float32)
@@ -58,39 +64,57 @@ class Radio:
         self.count = np.zeros((n_worlds, n_drones), dtype=int)
         self.sent_total = 0
         self.delivered_total = 0
+        self._next_send_min = float(self.next_send_s.min())
+        self._oldest_heard_s = np.inf  # <= every valid entry's heard time (entries only get newer)
 
     def update(self, now_s: float, est_pos: np.ndarray, est_vel: np.ndarray) -> np.ndarray:
         """One control step at `now_s` with the drones' estimates (W, N, 3); returns new (W, N)."""
         eps = 1e-9
-        due = self.next_send_s <= now_s + eps
-        if due.any():
+        if self._next_send_min <= now_s + eps:
+            due = self.next_send_s <= now_s + eps
             late = now_s + eps - self.next_send_s[due]
             self.next_send_s[due] += self.period_s * (np.floor(late / self.period_s) + 1.0)
-            self._in_flight.append((now_s + self.config.latency_s, est_pos.copy(), est_vel.copy(), due))
-            self.sent_total += int(due.sum())
-        changed = np.zeros(self.w * self.n, dtype=bool)
+            self._next_send_min = float(self.next_send_s.min())
+            lat = self.config.latency_s
+            self._in_flight.append((now_s + lat, est_pos.copy() if lat > 0 else est_pos,
+                                    est_vel.copy() if lat > 0 else est_vel, due))
+            self.sent_total += int(np.count_nonzero(due))
+        changed = None
         while self._in_flight and self._in_flight[0][0] <= now_s + eps:
             _, pos, vel, sent = self._in_flight.popleft()
             heard = sent[:, None, :] & self._not_self  # (W, recv, send)
             if self.config.loss > 0:
                 heard &= self.rng.random(heard.shape) >= self.config.loss
-            self.delivered_total += int(heard.sum())
-            shape = (self.w, self.n, self.n, 3)
-            changed |= self.table.receive(
-                heard.reshape(self.w * self.n, self.n),
-                np.broadcast_to(pos[:, None], shape).reshape(-1, self.n, 3),
-                np.broadcast_to(vel[:, None], shape).reshape(-1, self.n, 3), now_s)
-        changed |= self.table.expire(now_s)
-        if changed.any():
+            self.delivered_total += int(np.count_nonzero(heard))
+            got = self.table.receive(heard.reshape(self.w * self.n, self.n), np.repeat(pos, self.n, axis=0),
+                                     np.repeat(vel, self.n, axis=0), now_s)
+            changed = got if changed is None else changed | got
+            self._oldest_heard_s = min(self._oldest_heard_s, now_s)
+        if now_s - self._oldest_heard_s > self.table.timeout_s + eps:
+            stale = self.table.expire(now_s)
+            changed = stale if changed is None else changed | stale
+            heard_s = self.table.heard_s[self.table.valid]
+            self._oldest_heard_s = float(heard_s.min()) if heard_s.size else np.inf
+        if changed is None:
+            return np.zeros((self.w, self.n), dtype=bool)
+        if changed.all():
+            obs, count = neighbor_observation(est_pos.reshape(-1, 3), est_vel.reshape(-1, 3), self.table.pos,
+                                              self.table.vel, self.table.valid, self.table.ids,
+                                              ablate=self.config.ablate_neighbors, sorted_ids=self._sorted_ids)
+            self.obs.reshape(-1, layout.NEIGHBOR_DIM)[:] = obs
+            self.count.reshape(-1)[:] = count
+        elif changed.any():
             idx = np.flatnonzero(changed)
             sub_obs, sub_count = _observe_rows(self.table, idx, est_pos.reshape(-1, 3)[idx],
-                                               est_vel.reshape(-1, 3)[idx], self.config.ablate_neighbors)
+                                               est_vel.reshape(-1, 3)[idx], self.config.ablate_neighbors,
+                                               self._sorted_ids)
             self.obs.reshape(-1, layout.NEIGHBOR_DIM)[idx] = sub_obs
             self.count.reshape(-1)[idx] = sub_count
         return changed.reshape(self.w, self.n)
 
 
 def _observe_rows(table: NeighborTable, idx: np.ndarray, pos: np.ndarray, vel: np.ndarray,
-                  ablate: bool) -> tuple[np.ndarray, np.ndarray]:
+                  ablate: bool, sorted_ids: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
+    ids = table.ids[idx] if np.ndim(table.ids) == 2 else table.ids
     return neighbor_observation(pos, vel, table.pos[idx], table.vel[idx], table.valid[idx],
-                                table.ids[idx], ablate=ablate)
+                                ids, ablate=ablate, sorted_ids=sorted_ids)

@@ -12,6 +12,8 @@ take-off phase in simulation). After the trajectory ends the goal holds its fina
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from learn_hil.errors import SimulationError
@@ -19,7 +21,7 @@ from learn_hil.mission import Mission
 from learn_hil.onboard import layout
 from learn_hil.sim import tof as tof_mod
 from learn_hil.sim.collisions import Collisions
-from learn_hil.sim.dynamics import Dynamics, RigidBodyState, rotation_to_quat_xyzw, yaw_of
+from learn_hil.sim.dynamics import Dynamics, OUThrustNoise, RigidBodyState, rotation_to_quat_xyzw
 from learn_hil.sim.params import CF21, TOF_NOISE_M, QuadParams
 from learn_hil.sim.radio import Radio, RadioConfig
 from learn_hil.sim.world import obstacle_arrays
@@ -60,7 +62,10 @@ class Simulator:
         self.tof_enabled = bool(tof)
         self.collisions_enabled = bool(collisions)
         self.seed = seed
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(seed)  # collisions, radio (and their schedules)
+        # independent streams for the noise drawn in bulk (thrust, estimator, ToF), from the same seed
+        streams = np.random.SeedSequence(seed).spawn(3)
+        self._thrust_rng, self._est_rng, self._tof_rng = (np.random.default_rng(x) for x in streams)
         w, n = self.n_worlds, self.n_drones
         self.drone_ids = np.array([[d.id for d in m.fleet] for m in self.missions])
         # trajectories, flattened world-major
@@ -76,6 +81,7 @@ class Simulator:
         xy, r, mask = obstacle_arrays(self.missions)
         self.obstacles = {"xy": xy, "r": r, "mask": mask}
         self._tof_obs = (np.repeat(xy, n, axis=0), np.repeat(r, n, axis=0), np.repeat(mask, n, axis=0))
+        self._tof_r2 = np.where(self._tof_obs[2], self._tof_obs[1] ** 2, -np.inf)  # (W*N, O), -inf: no slot
         self._half_room_flat = np.repeat(self.room_size_m[:, :2] / 2, n, axis=0)
         # state
         self.t_s = 0.0
@@ -83,6 +89,9 @@ class Simulator:
         goal0 = self.trajectory_batch.goal(np.zeros(w * n))
         self.state = RigidBodyState.hovering(goal0[:, 0:3], goal0[:, 12], params)
         self.dynamics = Dynamics(params, self.dt_s)
+        self._thrust_noise = OUThrustNoise(self.dynamics, self._thrust_rng)
+        self._est_noise = EstimatorNoise(params, w * n, self._est_rng)
+        self._tof_noise = NoisePool(self._tof_rng, (layout.TOF_DIM,), TOF_NOISE_M)
         self.contacts = Collisions(w, n, xy, r, mask, self.room_size_m, params)
         if radio is None:
             rs = self.missions[0].radio
@@ -92,6 +101,7 @@ class Simulator:
         self.tof_period_s = 1.0 / layout.TOF_RATE_HZ
         self._tof_next_s = self.rng.uniform(0.0, self.tof_period_s, size=w * n)
         self._tof_next_s[:] = 0.0 if not self.tof_enabled else self._tof_next_s
+        self._tof_next_min = -np.inf
         self.tof_mm = np.full((w, n, layout.TOF_DIM), int(layout.TOF_MAX_RANGE_M * 1000), dtype=np.int16)
         self.tof_new = np.zeros((w, n), dtype=bool)
         self.last_command = np.full((w, n, 4), params.weight_n / (4 * params.max_rotor_thrust_n))
@@ -141,14 +151,15 @@ class Simulator:
         if cmd.shape != (self.n_worlds, self.n_drones, 4):
             raise SimulationError(f"thrust_normalized must have shape {(self.n_worlds, self.n_drones, 4)}, "
                                   f"got {cmd.shape}")
-        if not np.all(np.isfinite(cmd)):
+        if not math.isfinite(cmd.sum()) and not np.all(np.isfinite(cmd)):  # (the sum may overflow)
             raise SimulationError("thrust_normalized contains NaN or inf")
-        cmd = np.clip(cmd, 0.0, 1.0)
+        cmd = np.maximum(cmd, 0.0)
+        np.minimum(cmd, 1.0, out=cmd)
         self.last_command = cmd
         sqrt_cmd = np.sqrt(cmd).reshape(-1, 4)
-        rng = self.rng if self.noise else None
-        for _ in range(self.control_every):
-            self.dynamics.integrate(self.state, sqrt_cmd, rng)
+        k = self.control_every
+        factor = self._thrust_noise.take(self.state, k) if self.noise else None
+        self.dynamics.advance(self.state, sqrt_cmd, k, factor)
         self.control_step_count += 1
         self.t_s = self.control_step_count * self.control_dt_s
         if self.collisions_enabled:
@@ -157,17 +168,14 @@ class Simulator:
 
     def _update_sensors(self, first: bool = False) -> None:
         w, n = self.n_worlds, self.n_drones
-        p = self.params
+        st = self.state
         est = np.empty((w * n, layout.STATE_DIM))
-        est[:, 0:3] = self.state.pos
-        est[:, 3:6] = self.state.vel
-        est[:, 6:10] = rotation_to_quat_xyzw(self.state.rot)
-        est[:, 10:13] = self.state.omega
+        est[:, 0:3] = st.pos
+        est[:, 3:6] = st.vel
+        est[:, 6:10] = rotation_to_quat_xyzw(st.rot)
+        est[:, 10:13] = st.omega
         if self.noise:
-            z = self.rng.standard_normal((w * n, 9))
-            est[:, 0:3] += p.pos_noise_m * z[:, 0:3]
-            est[:, 3:6] += p.vel_noise_mps * z[:, 3:6]
-            est[:, 10:13] += p.gyro_noise_radps * z[:, 6:9]
+            est += self._est_noise.take()
         self._estimate = est.reshape(w, n, layout.STATE_DIM)
         self.goal = self._goals.at(self.control_step_count).reshape(w, n, layout.GOAL_DIM)
         if self.tof_enabled:
@@ -177,25 +185,29 @@ class Simulator:
             self.neighbor_new[:] = True
 
     def _update_tof(self, first: bool) -> None:
+        if not first and self._tof_next_min > self.t_s + 1e-9:  # nobody's 15 Hz frame is due
+            self.tof_new = np.zeros((self.n_worlds, self.n_drones), dtype=bool)
+            return
         due = self._tof_next_s <= self.t_s + 1e-9
         if first:
             due[:] = True
         self.tof_new = due.reshape(self.n_worlds, self.n_drones)
-        if not due.any():
-            return
         idx = np.flatnonzero(due)
         if not first:
             late = self.t_s + 1e-9 - self._tof_next_s[idx]
             self._tof_next_s[idx] += self.tof_period_s * (np.floor(late / self.tof_period_s) + 1.0)
-        self.tof_mm.reshape(-1, layout.TOF_DIM)[idx] = self.cast_tof(idx)
+        self._tof_next_min = float(self._tof_next_s.min())
+        if idx.size:
+            self.tof_mm.reshape(-1, layout.TOF_DIM)[idx] = self.cast_tof(idx)
 
     def cast_tof(self, idx: np.ndarray) -> np.ndarray:
         """A fresh ToF frame (int16 mm, (len(idx), 32)) for flat drone indices `idx`."""
-        ranges = tof_mod.cast_rays(self.state.pos[idx, :2], yaw_of(self.state.rot[idx]),
-                                   self._tof_obs[0][idx], self._tof_obs[1][idx], self._tof_obs[2][idx],
-                                   self._half_room_flat[idx])
+        rot = self.state.rot[idx]
+        yaw = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
+        ranges = tof_mod.cast_rays_r2(self.state.pos[idx, :2], yaw, self._tof_obs[0][idx], self._tof_r2[idx],
+                                      self._half_room_flat[idx])
         if self.noise:
-            ranges = ranges + TOF_NOISE_M * self.rng.standard_normal(ranges.shape)
+            ranges += self._tof_noise.take(len(idx))
         return tof_mod.quantize_mm(ranges)
 
     # --- what the drones see ---------------------------------------------------------------
@@ -226,6 +238,45 @@ class Simulator:
             "tof_new": self.tof_new, "neighbor_obs": self.neighbor_obs, "neighbor_new": self.neighbor_new,
             "t_s": self.t_s,
         }
+
+
+class NoisePool:
+    """Gaussian noise N(0, sigma^2) of a fixed row shape, drawn in large blocks, handed out in order."""
+
+    def __init__(self, rng: np.random.Generator, row_shape: tuple[int, ...], sigma: float, block_rows: int = 2048):
+        self.rng, self.row_shape, self.sigma, self.block_rows = rng, tuple(row_shape), float(sigma), int(block_rows)
+        self._pool = np.empty((0,) + self.row_shape)
+        self._next = 0
+
+    def take(self, n_rows: int) -> np.ndarray:
+        """(n_rows, *row_shape) fresh noise."""
+        if self._next + n_rows > len(self._pool):
+            self._pool = self.rng.standard_normal((max(self.block_rows, n_rows),) + self.row_shape) * self.sigma
+            self._next = 0
+        k = self._next
+        self._next += n_rows
+        return self._pool[k:self._next]
+
+
+class EstimatorNoise:
+    """Estimator noise of M drones for many control steps at once: rows (M, 13) per layout.STATE_DIM,
+    position / velocity / gyro noise, zero on the quaternion."""
+
+    def __init__(self, params: QuadParams, m: int, rng: np.random.Generator, block_steps: int = 64):
+        self.m, self.rng, self.block_steps = m, rng, int(block_steps)
+        self.sigma = np.array([params.pos_noise_m] * 3 + [params.vel_noise_mps] * 3 + [params.gyro_noise_radps] * 3)
+        self._block = np.empty((0, m, layout.STATE_DIM))
+        self._next = 0
+
+    def take(self) -> np.ndarray:
+        if self._next >= len(self._block):
+            z = self.rng.standard_normal((self.block_steps, self.m, 9)) * self.sigma
+            block = np.zeros((self.block_steps, self.m, layout.STATE_DIM))
+            block[:, :, 0:6] = z[:, :, 0:6]
+            block[:, :, 10:13] = z[:, :, 6:9]
+            self._block, self._next = block, 0
+        self._next += 1
+        return self._block[self._next - 1]
 
 
 class GoalCache:

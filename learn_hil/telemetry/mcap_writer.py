@@ -1,28 +1,64 @@
-"""Crash-safe MCAP writer of a flight: protobuf messages in small zstd chunks.
+"""Crash-safe MCAP writer of a flight: protobuf messages in small zstd chunks, built in bulk.
 
 A chunk is closed (compressed, written and the file flushed) as soon as it holds
 `chunk_span_s` of flight time or `chunk_bytes` of messages, so a process killed at any moment
 loses at most the chunk in memory (~`chunk_span_s`). Metadata and attachments are written
 right after the header, before any data, so even a truncated file is self-describing.
+
+The data path does not go through `mcap.writer.Writer.add_message` (~25 us a message): the
+Message records of a whole batch are built at once with numpy (record layout: opcode 0x05,
+u64 record length, u16 channel id, u32 sequence, u64 log time, u64 publish time, data), and
+this module writes the Chunk, Message Index, Chunk Index, Statistics and summary records
+itself (MCAP spec v0; the rare records are serialised with `mcap.records`), so the standard
+readers (mcap seeking and stream readers, Rerun, Foxglove) read the files.
 """
 
 from __future__ import annotations
 
 import time
+import zlib
+from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
-from mcap.writer import CompressionType, Writer
+import zstandard
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import (
+    Attachment,
+    AttachmentIndex,
+    Channel,
+    ChunkIndex,
+    DataEnd,
+    Footer,
+    Header,
+    Metadata,
+    MetadataIndex,
+    Schema,
+    Statistics,
+    SummaryOffset,
+)
 
 from learn_hil.errors import TelemetryError
 from learn_hil.telemetry import schema, topics
 
 _NS = 1_000_000_000
+MAGIC = b"\x89MCAP0\r\n"
+# Message record header: opcode, record length, channel id, sequence, log time, publish time.
+_MSG_HEAD = [("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("seq", "<u4"), ("log", "<u8"),
+             ("pub", "<u8")]
+MSG_HEAD_BYTES = 31
+_VARINT_MAX = 5  # bytes: timestamps' seconds < 2**35 and nanos < 2**30 fit
 
 
 def time_ns(t_s: float) -> int:
     """Flight time in seconds -> MCAP log time in ns (negative clamps to 0)."""
     return max(0, int(round(t_s * _NS)))
+
+
+def times_ns(t_s: np.ndarray) -> np.ndarray:
+    """Vectorised `time_ns`: (n,) seconds -> (n,) int64 ns."""
+    return np.maximum(np.rint(np.asarray(t_s, np.float64) * _NS), 0).astype(np.int64)
 
 
 def _stamp(msg, t_s: float) -> None:
@@ -31,11 +67,46 @@ def _stamp(msg, t_s: float) -> None:
     msg.timestamp.nanos = ns % _NS
 
 
+def varints(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Protobuf varints of (n,) non-negative ints < 2**35 -> bytes (n, 5) uint8 and lengths (n,)."""
+    v = np.asarray(values, np.uint64)
+    shifts = np.arange(_VARINT_MAX, dtype=np.uint64) * np.uint64(7)
+    groups = ((v[:, None] >> shifts) & np.uint64(0x7F)).astype(np.uint8)
+    length = 1 + (v[:, None] >= (np.uint64(1) << shifts[1:])).sum(axis=1)
+    groups[np.arange(_VARINT_MAX) < (length[:, None] - 1)] |= 0x80
+    return groups, length
+
+
+class _PendingChunk:
+    """Message records of the chunk in progress, as byte blocks plus their index entries."""
+
+    def __init__(self) -> None:
+        self.blocks: list[bytes] = []
+        self.size = 0
+        self.index: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}  # channel -> [(log ns, offset)]
+        self.count = 0
+        self.t0_ns = -1
+        self.t1_ns = 0
+
+    def add(self, cid: int, log_ns: np.ndarray, sizes: np.ndarray, block: bytes) -> None:
+        offsets = np.empty(len(sizes), np.int64)
+        offsets[0] = self.size
+        np.cumsum(sizes[:-1], out=offsets[1:])
+        offsets[1:] += self.size
+        self.index.setdefault(cid, []).append((log_ns, offsets))
+        self.blocks.append(block)
+        self.size += len(block)
+        self.count += len(sizes)
+        lo, hi = int(log_ns.min()), int(log_ns.max())
+        self.t0_ns = lo if self.t0_ns < 0 else min(self.t0_ns, lo)
+        self.t1_ns = max(self.t1_ns, hi)
+
+
 class McapFlightWriter:
     """Low-level writer: schemas and channels of `topics`, samples, tf, scene, plans, events."""
 
     def __init__(self, path: str | Path, *, chunk_bytes: int = 256 * 1024, chunk_span_s: float = 0.25,
-                 chunk_wall_s: float = 0.25, library: str = "learn-hil"):
+                 chunk_wall_s: float = 0.25, library: str = "learn-hil", zstd_level: int = 3):
         self.path = Path(path)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -45,26 +116,37 @@ class McapFlightWriter:
         self.chunk_bytes = int(chunk_bytes)
         self.chunk_span_s = float(chunk_span_s)
         self.chunk_wall_s = float(chunk_wall_s)
-        # The writer's own threshold is a backstop; we close chunks ourselves (maybe_flush).
-        self._writer = Writer(self._file, chunk_size=4 * self.chunk_bytes, compression=CompressionType.ZSTD)
-        self._writer.start(profile="", library=library)
+        self._zstd = zstandard.ZstdCompressor(level=zstd_level)
+        self._rb = RecordBuilder()
+        self._schema_records: OrderedDict[int, Schema] = OrderedDict()
+        self._channel_records: OrderedDict[int, Channel] = OrderedDict()
+        self._chunk_indexes: list[ChunkIndex] = []
+        self._attachment_indexes: list[AttachmentIndex] = []
+        self._metadata_indexes: list[MetadataIndex] = []
+        self._counts: dict[int, int] = {}
+        self._n_chunks = 0
+        self._t0_ns = -1
+        self._t1_ns = 0
         self._schemas: dict[str, int] = {}
         self._classes: dict[str, type] = {}
         self._channels: dict[str, int] = {}
         self._seq: dict[int, int] = {}
-        self._pending_bytes = 0
+        self._chunk = _PendingChunk()
         self._pending_t0: float | None = None
         self._pending_t1 = 0.0
         self._pending_wall0 = 0.0
         self.messages_written = 0
         self.closed = False
-        self._schemas[topics.SAMPLE_SCHEMA] = self._writer.register_schema(
-            topics.SAMPLE_SCHEMA, "protobuf", schema.sample_descriptor_set())
+        self._file.write(MAGIC)
+        Header(profile="", library=library).write(self._rb)
+        self._schemas[topics.SAMPLE_SCHEMA] = self._register_schema(
+            topics.SAMPLE_SCHEMA, schema.sample_descriptor_set())
         for name in (topics.SCHEMA_FRAME_TRANSFORMS, topics.SCHEMA_SCENE_UPDATE,
                      topics.SCHEMA_POSES_IN_FRAME, topics.SCHEMA_LOG):
             cls, data = schema.foxglove_descriptor_set(name)
             self._classes[name] = cls
-            self._schemas[name] = self._writer.register_schema(name, "protobuf", data)
+            self._schemas[name] = self._register_schema(name, data)
+        self._write_records()
         from foxglove_schemas_protobuf import (
             FrameTransform_pb2,
             Pose_pb2,
@@ -77,36 +159,89 @@ class McapFlightWriter:
                     "Quaternion": Quaternion_pb2.Quaternion, "Pose": Pose_pb2.Pose,
                     "SceneEntity": SceneEntity_pb2.SceneEntity}
 
+    # --- low-level records ------------------------------------------------------------------
+    def _write_records(self) -> None:
+        """Write what the record builder holds (top-level records) to the file."""
+        data = self._rb.end()
+        if data:
+            self._file.write(data)
+
+    def _register_schema(self, name: str, data: bytes) -> int:
+        sid = len(self._schema_records) + 1
+        rec = Schema(id=sid, data=data, encoding="protobuf", name=name)
+        self._schema_records[sid] = rec
+        rec.write(self._rb)
+        return sid
+
     # --- channels ---------------------------------------------------------------------------
     def channel(self, topic: str, schema_name: str) -> int:
+        """Channel id of topic (registered on first use: a Channel record before its messages)."""
         cid = self._channels.get(topic)
         if cid is None:
-            cid = self._writer.register_channel(topic, "protobuf", self._schemas[schema_name])
+            cid = len(self._channel_records) + 1
+            rec = Channel(id=cid, topic=topic, message_encoding="protobuf",
+                          schema_id=self._schemas[schema_name], metadata={})
+            self._channel_records[cid] = rec
             self._channels[topic] = cid
             self._seq[cid] = 0
+            self._counts[cid] = 0
+            # Written now, so it precedes the chunk that will hold this channel's messages.
+            rec.write(self._rb)
+            self._write_records()
         return cid
 
-    def _add(self, cid: int, t_ns: int, data: bytes, t_s: float) -> None:
-        seq = self._seq[cid]
-        self._seq[cid] = seq + 1
-        self._writer.add_message(cid, t_ns, data, t_ns, seq)
-        self.messages_written += 1
-        self._pending_bytes += len(data) + 31
+    def _add_block(self, cid: int, log_ns: np.ndarray, t_s: np.ndarray, payload_sizes: np.ndarray,
+                   records: np.ndarray | bytes) -> None:
+        n = len(log_ns)
+        block = records if isinstance(records, bytes) else records.tobytes()
+        self._chunk.add(cid, log_ns, payload_sizes + MSG_HEAD_BYTES, block)
+        self._seq[cid] += n
+        self._counts[cid] += n
+        self.messages_written += n
+        lo, hi = float(t_s.min()), float(t_s.max())
         if self._pending_t0 is None:
-            self._pending_t0 = self._pending_t1 = t_s
+            self._pending_t0, self._pending_t1 = lo, hi
             self._pending_wall0 = time.monotonic()
         else:
-            self._pending_t0 = min(self._pending_t0, t_s)
-            self._pending_t1 = max(self._pending_t1, t_s)
+            self._pending_t0 = min(self._pending_t0, lo)
+            self._pending_t1 = max(self._pending_t1, hi)
+
+    def _add(self, cid: int, t_ns: int, data: bytes, t_s: float) -> None:
+        """One message (events, scene, plans)."""
+        head = np.zeros(1, _MSG_HEAD)
+        head[0] = (Opcode.MESSAGE, len(data) + MSG_HEAD_BYTES - 9, cid, self._seq[cid], t_ns, t_ns)
+        self._add_block(cid, np.array([t_ns], np.int64), np.array([t_s]), np.array([len(data)], np.int64),
+                        head.tobytes() + data)
+
+    def _headers(self, cid: int, log_ns: np.ndarray, payload_sizes, dtype) -> np.ndarray:
+        n = len(log_ns)
+        rec = np.zeros(n, dtype)
+        rec["op"] = Opcode.MESSAGE
+        rec["length"] = np.asarray(payload_sizes) + (MSG_HEAD_BYTES - 9)
+        rec["channel"] = cid
+        rec["seq"] = self._seq[cid] + np.arange(n)
+        rec["log"] = log_ns
+        rec["pub"] = log_ns
+        return rec
 
     # --- records ----------------------------------------------------------------------------
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
-        self._writer.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+        self.flush()
+        offset = self._file.tell()
+        Metadata(name=name, metadata={str(k): str(v) for k, v in data.items()}).write(self._rb)
+        self._metadata_indexes.append(MetadataIndex(offset=offset, length=self._rb.count, name=name))
+        self._write_records()
 
     def add_attachment(self, name: str, media_type: str, data: bytes, t_s: float = 0.0) -> None:
-        ns = time_ns(t_s)
-        self._writer.add_attachment(create_time=time.time_ns(), log_time=ns, name=name,
-                                    media_type=media_type, data=data)
+        self.flush()
+        offset = self._file.tell()
+        att = Attachment(create_time=time.time_ns(), log_time=time_ns(t_s), name=name, media_type=media_type,
+                         data=data)
+        att.write(self._rb)
+        self._attachment_indexes.append(AttachmentIndex(
+            offset=offset, length=self._rb.count, create_time=att.create_time, log_time=att.log_time,
+            data_size=len(data), name=name, media_type=media_type))
+        self._write_records()
 
     def write_samples(self, drone_id: int, frame: str, columns: dict[str, np.ndarray], *,
                       tf: bool = True) -> None:
@@ -116,39 +251,64 @@ class McapFlightWriter:
         if n == 0:
             return
         lay = schema.layout_for_mask(schema.mask_of(columns))
-        blob = lay.encode(drone_id, columns, n)
-        size = lay.size
         cid = self.channel(topics.telemetry_topic(frame), topics.SAMPLE_SCHEMA)
-        t_ns = np.maximum(np.rint(t * _NS), 0).astype(np.int64).tolist()
-        t_list = t.tolist()
-        for i in range(n):
-            self._add(cid, t_ns[i], blob[i * size:(i + 1) * size], t_list[i])
+        t_ns = times_ns(t)
+        rec = self._headers(cid, t_ns, lay.size, _message_dtype(lay))
+        data = rec["data"]
+        data[:] = lay.template_row
+        data["drone"] = drone_id
+        for key in lay.keys:
+            data[key] = columns[key]
+        self._add_block(cid, t_ns, t, np.full(n, lay.size, np.int64), rec)
         if tf and "pos_m" in columns:
-            self._write_tf(frame, t_ns, t_list, columns)
+            self._write_tf(frame, t_ns, t, columns)
 
-    def _write_tf(self, frame: str, t_ns: list[int], t_list: list[float], columns) -> None:
-        """One foxglove.FrameTransforms (world -> frame) per sample, encoded by hand (fixed fields)."""
+    def _write_tf(self, frame: str, t_ns: np.ndarray, t: np.ndarray, columns) -> None:
+        """One foxglove.FrameTransforms (world -> frame) per sample, encoded in bulk (fixed fields).
+
+        FrameTransforms{transforms: [FrameTransform{timestamp (1), parent (2), child (3),
+        translation (4: Vector3 x y z doubles), rotation (5: Quaternion x y z w doubles)}]}.
+        Only the timestamp varints vary in length: each row is built padded, then compacted.
+        """
         cid = self.channel(topics.TOPIC_TF, topics.SCHEMA_FRAME_TRANSFORMS)
+        n = len(t_ns)
         pos = np.asarray(columns["pos_m"], np.float64)
         quat = (np.asarray(columns["quat_xyzw"], np.float64) if "quat_xyzw" in columns
-                else np.tile([0.0, 0.0, 0.0, 1.0], (len(pos), 1)))
-        # translation (field 4, Vector3 x y z) and rotation (field 5, Quaternion x y z w), all doubles
-        geo = np.zeros(len(pos), np.dtype([("h4", "u1", (2,)), ("t", [("tag", "u1"), ("v", "<f8")], (3,)),
-                                           ("h5", "u1", (2,)), ("q", [("tag", "u1"), ("v", "<f8")], (4,))]))
-        geo["h4"] = (0x22, 27)
-        geo["t"]["tag"] = (0x09, 0x11, 0x19)
+                else np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)))
+        tail = _tf_tail(frame)
+        geo = np.zeros(n, _TF_GEO)
+        geo[:] = _TF_GEO_TEMPLATE
         geo["t"]["v"] = pos
-        geo["h5"] = (0x2A, 36)
-        geo["q"]["tag"] = (0x09, 0x11, 0x19, 0x21)
         geo["q"]["v"] = quat
-        blob = geo.tobytes()
-        size = geo.dtype.itemsize
-        frames = _pb_string(2, topics.WORLD_FRAME) + _pb_string(3, frame)
-        for i, ns in enumerate(t_ns):
-            sec, nanos = divmod(ns, _NS)
-            stamp = (b"\x08" + _varint(sec) if sec else b"") + (b"\x10" + _varint(nanos) if nanos else b"")
-            inner = b"\x0a" + _varint(len(stamp)) + stamp + frames + blob[i * size:(i + 1) * size]
-            self._add(cid, ns, b"\x0a" + _varint(len(inner)) + inner, t_list[i])
+        sec, nanos = np.divmod(t_ns, _NS)
+        sec_b, sec_len = varints(sec)
+        ns_b, ns_len = varints(nanos)
+        sec_len = np.where(sec > 0, sec_len + 1, 0)  # proto3: a zero field is omitted
+        ns_len = np.where(nanos > 0, ns_len + 1, 0)
+        stamp_len = sec_len + ns_len
+        inner_len = 2 + stamp_len + len(tail) + _TF_GEO.itemsize
+        if int(inner_len.max()) >= 0x80:  # a long frame name: one-byte lengths do not fit
+            raise TelemetryError(f"frame name {frame!r} too long for /tf")
+        payload = 2 + inner_len
+        width = MSG_HEAD_BYTES + 4 + 2 * (1 + _VARINT_MAX) + len(tail) + _TF_GEO.itemsize
+        rows = np.empty((n, width), np.uint8)
+        head = self._headers(cid, t_ns, payload, _TF_HEAD)
+        head["p"] = np.column_stack([np.full(n, 0x0A), inner_len, np.full(n, 0x0A), stamp_len])
+        rows[:, :MSG_HEAD_BYTES + 4] = head.view(np.uint8).reshape(n, -1)
+        o = MSG_HEAD_BYTES + 4
+        rows[:, o] = 0x08
+        rows[:, o + 1:o + 1 + _VARINT_MAX] = sec_b
+        o += 1 + _VARINT_MAX
+        rows[:, o] = 0x10
+        rows[:, o + 1:o + 1 + _VARINT_MAX] = ns_b
+        o += 1 + _VARINT_MAX
+        rows[:, o:o + len(tail)] = np.frombuffer(tail, np.uint8)
+        rows[:, o + len(tail):] = geo.view(np.uint8).reshape(n, -1)
+        keep = np.ones((n, width), bool)
+        lane = np.arange(1 + _VARINT_MAX)
+        keep[:, MSG_HEAD_BYTES + 4:o - 1 - _VARINT_MAX] = lane < sec_len[:, None]
+        keep[:, o - 1 - _VARINT_MAX:o] = lane < ns_len[:, None]
+        self._add_block(cid, t_ns, t, payload.astype(np.int64), rows[keep])
 
     def write_event(self, t_s: float, level: str, text: str, name: str = "learn-hil") -> None:
         cls = self._classes[topics.SCHEMA_LOG]
@@ -203,7 +363,7 @@ class McapFlightWriter:
         """Close the chunk in progress if it spans chunk_span_s, chunk_wall_s or chunk_bytes."""
         if self._pending_t0 is None:
             return False
-        if (self._pending_bytes >= self.chunk_bytes
+        if (self._chunk.size >= self.chunk_bytes
                 or self._pending_t1 - self._pending_t0 >= self.chunk_span_s
                 or time.monotonic() - self._pending_wall0 >= self.chunk_wall_s):
             self.flush()
@@ -214,16 +374,126 @@ class McapFlightWriter:
         """Write the chunk in progress and flush the file (what a crash then keeps)."""
         if self.closed:
             return
-        self._writer.flush()
-        self._pending_bytes = 0
+        self._write_chunk()
+        self._write_records()
+        self._file.flush()
         self._pending_t0 = None
 
+    def _write_chunk(self) -> None:
+        """Chunk record (zstd) of the pending messages, then its Message Index records."""
+        chunk = self._chunk
+        if not chunk.count:
+            return
+        self._chunk = _PendingChunk()
+        raw = b"".join(chunk.blocks)
+        data = self._zstd.compress(raw)
+        comp = b"zstd"
+        body = (np.array([chunk.t0_ns, chunk.t1_ns, len(raw)], "<u8").tobytes()
+                + np.array([zlib.crc32(raw), len(comp)], "<u4").tobytes() + comp
+                + np.array([len(data)], "<u8").tobytes())
+        self._write_records()
+        start = self._file.tell()
+        self._file.write(bytes((Opcode.CHUNK,)) + np.array([len(body) + len(data)], "<u8").tobytes())
+        self._file.write(body)
+        self._file.write(data)
+        chunk_length = 9 + len(body) + len(data)
+        index_offsets: dict[int, int] = {}
+        parts = []
+        pos = start + chunk_length
+        for cid in sorted(chunk.index):
+            entries = chunk.index[cid]
+            pairs = np.empty((sum(len(a) for a, _ in entries), 2), "<u8")
+            pairs[:, 0] = np.concatenate([a for a, _ in entries])
+            pairs[:, 1] = np.concatenate([b for _, b in entries])
+            rec = (bytes((Opcode.MESSAGE_INDEX,)) + np.array([6 + pairs.nbytes], "<u8").tobytes()
+                   + np.array([cid], "<u2").tobytes() + np.array([pairs.nbytes], "<u4").tobytes()
+                   + pairs.tobytes())
+            index_offsets[cid] = pos
+            pos += len(rec)
+            parts.append(rec)
+        index_block = b"".join(parts)
+        self._file.write(index_block)
+        self._chunk_indexes.append(ChunkIndex(
+            message_start_time=chunk.t0_ns, message_end_time=chunk.t1_ns, chunk_start_offset=start,
+            chunk_length=chunk_length, message_index_offsets=index_offsets,
+            message_index_length=len(index_block), compression="zstd", compressed_size=len(data),
+            uncompressed_size=len(raw)))
+        self._n_chunks += 1
+        self._t0_ns = chunk.t0_ns if self._t0_ns < 0 else min(self._t0_ns, chunk.t0_ns)
+        self._t1_ns = max(self._t1_ns, chunk.t1_ns)
+
     def close(self) -> None:
+        """Last chunk, Data End, the summary (schemas, channels, statistics, indexes), footer."""
         if self.closed:
             return
-        self._writer.finish()
+        self._write_chunk()
+        DataEnd(0).write(self._rb)
+        self._write_records()
+        summary_start = self._file.tell()
+        sb = RecordBuilder()
+        offsets: list[SummaryOffset] = []
+
+        def group(opcode: int, records) -> None:
+            begin = sb.count
+            for rec in records:
+                rec.write(sb)
+            if sb.count > begin:
+                offsets.append(SummaryOffset(group_opcode=opcode, group_start=summary_start + begin,
+                                             group_length=sb.count - begin))
+
+        stats = Statistics(
+            message_count=sum(self._counts.values()), schema_count=len(self._schema_records),
+            channel_count=len(self._channel_records), attachment_count=len(self._attachment_indexes),
+            metadata_count=len(self._metadata_indexes), chunk_count=self._n_chunks,
+            message_start_time=max(self._t0_ns, 0), message_end_time=self._t1_ns,
+            channel_message_counts={cid: c for cid, c in self._counts.items() if c})
+        group(Opcode.SCHEMA, self._schema_records.values())
+        group(Opcode.CHANNEL, self._channel_records.values())
+        group(Opcode.STATISTICS, [stats])
+        group(Opcode.CHUNK_INDEX, self._chunk_indexes)
+        group(Opcode.ATTACHMENT_INDEX, self._attachment_indexes)
+        group(Opcode.METADATA_INDEX, self._metadata_indexes)
+        summary_offset_start = summary_start + sb.count
+        for off in offsets:
+            off.write(sb)
+        summary = sb.end()
+        crc = zlib.crc32(summary)
+        crc = zlib.crc32(bytes((Opcode.FOOTER,)) + np.array([20, summary_start, summary_offset_start], "<u8")
+                         .tobytes(), crc)
+        self._file.write(summary)
+        Footer(summary_start=summary_start, summary_offset_start=summary_offset_start,
+               summary_crc=crc).write(self._rb)
+        self._write_records()
+        self._file.write(MAGIC)
         self._file.close()
         self.closed = True
+
+
+_TF_GEO = np.dtype([("h4", "u1", (2,)), ("t", [("tag", "u1"), ("v", "<f8")], (3,)),
+                    ("h5", "u1", (2,)), ("q", [("tag", "u1"), ("v", "<f8")], (4,))])
+_TF_GEO_TEMPLATE = np.zeros(1, _TF_GEO)[0]
+_TF_GEO_TEMPLATE["h4"] = (0x22, 27)
+_TF_GEO_TEMPLATE["t"]["tag"] = (0x09, 0x11, 0x19)
+_TF_GEO_TEMPLATE["h5"] = (0x2A, 36)
+_TF_GEO_TEMPLATE["q"]["tag"] = (0x09, 0x11, 0x19, 0x21)
+_TF_HEAD = np.dtype(_MSG_HEAD + [("p", "u1", (4,))])
+_MESSAGE_DTYPES: dict[int, np.dtype] = {}
+_TF_TAILS: dict[str, bytes] = {}
+
+
+def _message_dtype(lay) -> np.dtype:
+    """Message record = 31-byte header + one DroneSample of layout `lay` (packed)."""
+    dt = _MESSAGE_DTYPES.get(lay.mask)
+    if dt is None:
+        dt = _MESSAGE_DTYPES[lay.mask] = np.dtype(_MSG_HEAD + [("data", lay.dtype)])
+    return dt
+
+
+def _tf_tail(frame: str) -> bytes:
+    tail = _TF_TAILS.get(frame)
+    if tail is None:
+        tail = _TF_TAILS[frame] = _pb_string(2, topics.WORLD_FRAME) + _pb_string(3, frame)
+    return tail
 
 
 def _varint(value: int) -> bytes:

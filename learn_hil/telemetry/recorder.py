@@ -1,9 +1,10 @@
 """FlightRecorder: every flight into one self-describing MCAP (+ an .rrd and a live viewer).
 
 Cheap per call and thread-safe: `add_samples` copies the batch into a per-drone buffer under a
-lock; buffers are encoded and written every `flush_span_s` of flight time (or `flush_wall_s`
-of wall time, by a background thread, so a slow feed is not held back). MCAP chunks close
-every `chunk_span_s`, so a killed process loses at most ~`flush_span_s + chunk_span_s`.
+lock; buffers are encoded, written and closed as one MCAP chunk every `flush_span_s` of flight
+time (default: `chunk_span_s`, 0.25 s) or `flush_wall_s` of wall time (by a background thread,
+so a slow feed is not held back), so a killed process loses at most ~`flush_span_s` of flight.
+Encoding ~25 samples of each drone at once is what makes the bulk MCAP writer fast.
 """
 
 from __future__ import annotations
@@ -84,7 +85,7 @@ class FlightRecorder:
 
     def __init__(self, mcap_path: str | Path, mission: Any, *, trajectories: dict[int, Any] | None = None,
                  backend: str = "unknown", policy_hash: str | None = None, rrd: bool = True,
-                 viewer: str = "none", flush_span_s: float = 0.1, flush_wall_s: float = 0.2,
+                 viewer: str = "none", flush_span_s: float | None = None, flush_wall_s: float = 0.2,
                  chunk_span_s: float = 0.25, chunk_bytes: int = 256 * 1024, rerun_batch_s: float = 1.0,
                  extra_metadata: dict[str, str] | None = None, web_port: int | None = None,
                  grpc_port: int | None = None):
@@ -95,7 +96,7 @@ class FlightRecorder:
         self.frames = mission_frames(mission)
         for drone_id in self.trajectories:
             self.frames.setdefault(int(drone_id), topics.drone_frame(int(drone_id)))
-        self.flush_span_s = float(flush_span_s)
+        self.flush_span_s = float(chunk_span_s if flush_span_s is None else flush_span_s)
         self.flush_wall_s = float(flush_wall_s)
         self._lock = threading.RLock()
         self._pending: dict[int, list[dict[str, np.ndarray]]] = {}
@@ -243,7 +244,7 @@ class FlightRecorder:
             self.samples_written += len(cols["t_s"])
             if self._sink is not None:
                 self._sink.add_samples(drone_id, cols)
-        self._writer.maybe_flush()
+        self._writer.flush()  # one chunk per flush: what was handed in is on disk now
 
     def _flush_loop(self) -> None:
         while not self._stop.wait(self.flush_wall_s / 2):

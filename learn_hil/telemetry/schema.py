@@ -143,6 +143,7 @@ class SampleLayout:
             template[name] = np.frombuffer(data, np.uint8)
         template["mask"] = mask
         self._template = template
+        self.template_row = template[0]  # headers and mask filled; drone and columns zero
 
     def encode(self, drone_id: int, columns: dict[str, np.ndarray], n: int) -> bytes:
         """n samples -> n * self.size bytes (message i at [i*size, (i+1)*size))."""

@@ -30,7 +30,7 @@ def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port:
     from cflib.crazyflie.log import LogConfig
 
     from learn_hil.vcf.fleet import VirtualFleet
-    from learn_hil.vcf.testing import close, connect
+    from learn_hil.vcf.testing import close, connect, set_param
 
     mission = grid_mission(n)
     out: dict = {"drones": n}
@@ -69,6 +69,11 @@ def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port:
             t0 = time.perf_counter()
             time.sleep(duration_s)
             wall = time.perf_counter() - t0
+            rtts = []
+            for k in range(20):  # reply latency while everything runs: param write -> echo
+                t1 = time.perf_counter()
+                set_param(cfs[-1], "learn.thrustOff", 0.001 * (k % 2))
+                rtts.append(time.perf_counter() - t1)
             s1 = fleet.loop.stats.as_dict()
             sent1 = sum(d.log_sent for d in fleet.drones)
             received = sum(counts) - sum(c0)
@@ -81,6 +86,7 @@ def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port:
                 log_sent=sent1 - sent0, log_received=received,
                 log_loss_fraction=max(0.0, 1 - received / max(1, sent1 - sent0)),
                 hovering=int(np.sum(fleet.positions()[:, 2] > 0.4)),
+                param_rtt_ms_median=1000 * float(np.median(rtts)), param_rtt_ms_max=1000 * max(rtts),
             )
         finally:
             for cf in cfs:

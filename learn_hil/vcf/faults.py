@@ -56,13 +56,15 @@ class BatteryModel:
     FULL_V = 4.2
     CAPACITY_AS = 0.25 * 3600.0
     INTERNAL_OHM = 0.15
+    FILTER_S = 0.5  # the voltage reading is low-pass filtered (like the firmware's pm)
 
     def __init__(self) -> None:
         self.charge = 1.0
         self.current_a = 0.0
 
     def step(self, dt_s: float, mean_thrust: float) -> None:
-        self.current_a = 0.1 + 5.0 * max(0.0, mean_thrust) ** 1.5  # electronics + 4 motors
+        draw = 0.1 + 5.0 * max(0.0, mean_thrust) ** 1.5  # electronics + 4 motors, A
+        self.current_a += (draw - self.current_a) * min(1.0, dt_s / self.FILTER_S)  # pm's low-pass
         self.charge = max(0.0, self.charge - self.current_a * dt_s / self.CAPACITY_AS)
 
     def voltage(self) -> float:

@@ -32,8 +32,8 @@ class VirtualFleet:
 
     controller: "auto" (the C-core LEARN policy when a trained policy exists, else the SBC),
     "learn", "sbc", "tracking", or "kinematic" (no dynamics: drones sit on their goal).
-    world: "auto" (the real simulator; the kinematic stand-in only if it cannot be imported)
-    or "kinematic". faults: {drone index: {"fault": name, **kw}} applied at start (see inject).
+    world: "auto" (the real simulator; the kinematic stand-in only if it cannot be imported),
+    "sim" (the simulator or an error) or "kinematic". faults: {drone index: {"fault": name, **kw}} applied at start (see inject).
     start=False builds everything without starting the threads (then call `loop.step()`).
     """
 
@@ -139,9 +139,12 @@ def _make_world(mission: Mission, starts: np.ndarray, yaws: np.ndarray, controll
 
     if controller == "kinematic" or world == "kinematic":
         return KinematicWorld(starts, yaws), KinematicFlight(len(starts))
+    from learn_hil.vcf.simworld import make_sim_world
+
     try:
-        from learn_hil.vcf.simworld import make_sim_world
-    except ImportError as exc:  # the simulator is not there yet
+        return make_sim_world(mission, controller, seed)
+    except ImportError as exc:  # the simulator (or a controller) is not installed
+        if world == "sim":
+            raise
         log.warning("real simulator unavailable (%s): using the kinematic stand-in world", exc)
         return KinematicWorld(starts, yaws), KinematicFlight(len(starts))
-    return make_sim_world(mission, controller, seed)

@@ -2,7 +2,9 @@
 
 Commands are parsed on the protocol thread and applied by `apply` on the world thread at the
 start of a control step, with that step's time, so plans begin exactly on a control tick.
-Every command gets the firmware's 4-byte reply `[req0, req1, req2, errno]`; errors are also
+Like the firmware's planner, go_to and start_trajectory are allowed in any state (from idle they
+start at the estimated position: a go_to can take off); takeoff only from idle; land not from
+idle or while landing; stop turns the motors off. Every command gets the firmware's 4-byte reply `[req0, req1, req2, errno]`; errors are also
 logged on the server side because cflib drops these replies.
 """
 
@@ -153,7 +155,7 @@ class HighLevelCommander:
                 target = np.array([start[0, 0], start[0, 1], height])
                 self._start(go_to_plan(start, target, yaw if use_current else yaw_cmd, duration), t_s, FLYING)
                 return 0
-            if self.state == IDLE:
+            if self.state in (IDLE, LANDING):
                 return EBUSY
             start = self._current(t_s, pos, yaw)
             target = np.array([start[0, 0], start[0, 1], height])
@@ -169,8 +171,6 @@ class HighLevelCommander:
                 gm, relative, linear, x, y, z, yaw_cmd, duration = struct.unpack_from("<BBBfffff", data, 1)
             if not self._in_group(gm):
                 return 0
-            if self.state == IDLE:
-                return EBUSY
             if not all(math.isfinite(v) for v in (x, y, z, yaw_cmd, duration)) or duration <= 0:
                 return EINVAL
             start = self._current(t_s, pos, yaw)
@@ -188,8 +188,6 @@ class HighLevelCommander:
                 gm, rel_pos, rel_yaw, rev, tid, scale = struct.unpack_from("<BBBBBf", data, 1)
             if not self._in_group(gm):
                 return 0
-            if self.state == IDLE:
-                return EBUSY
             desc = self.trajectories.get(tid)
             if desc is None:
                 return ENOENT
