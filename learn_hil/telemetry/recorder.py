@@ -190,7 +190,8 @@ class FlightRecorder:
             except KeyError:
                 raise TelemetryError(f"add_samples: unknown column {key!r}; expected one of "
                                      f"{', '.join(topics.COLUMN_BY_KEY)}") from None
-            arr = np.array(value, dtype=dt)  # a copy: callers may reuse their buffers
+            # a copy: callers may reuse their buffers (astype is the cheaper copy of an array)
+            arr = value.astype(dt) if type(value) is np.ndarray else np.array(value, dtype=dt)
             want = (n, width) if width else (n,)
             if arr.shape != want:
                 if arr.size == n * max(width, 1):
