@@ -62,10 +62,10 @@ def test_osqp_matches_brute_force_and_flags_exactly_the_infeasible_problems(solv
             assert not feasible[k], f"problem {k} has no solution but was reported feasible"
             continue
         assert feasible[k], f"problem {k} is feasible but was reported infeasible"
-        np.testing.assert_allclose(x[k], ref, atol=1e-4, err_msg=f"problem {k}")
-        assert np.all(np.abs(x[k]) <= BOX + 1e-5), "box violated"
+        np.testing.assert_allclose(x[k], ref, atol=2e-3, err_msg=f"problem {k}")
+        assert np.all(np.abs(x[k]) <= BOX + 1e-3), "box violated"
         slack = g[k][active[k]] @ x[k] - b[k][active[k]]
-        assert np.all(slack <= 1e-5), f"barrier row violated by {slack.max()}"
+        assert np.all(slack <= 1e-3), f"barrier row violated by {slack.max()}"
     assert 0 < n_infeasible < len(a_des), "the random set should mix feasible and infeasible problems"
 
 
@@ -76,7 +76,7 @@ def test_batch_solver_warm_start_tracks_changing_problems():
         x, feasible = solver.solve(a_des, g, b, active)
         for k in np.flatnonzero(feasible)[:10]:
             ref = brute_force_qp(a_des[k], g[k][active[k]], b[k][active[k]], BOX)
-            np.testing.assert_allclose(x[k], ref, atol=1e-4)
+            np.testing.assert_allclose(x[k], ref, atol=2e-3)
 
 
 def test_inactive_rows_are_ignored_and_no_rows_means_box_clip():

@@ -55,24 +55,32 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         flight_s: float = typer.Option(20.0, help="flight seconds recorded by ours"),
         baseline_s: float = typer.Option(4.0, help="flight seconds recorded by the baseline (slow)"),
         kill: bool = typer.Option(True, help="also measure data lost when the writer is SIGKILLed"),
+        repeats: int = typer.Option(3, help="runs of each (alternating); best and median are reported"),
         json_out: bool = typer.Option(False, "--json"),
     ) -> None:
         """24 drones x 100 Hz into MCAP + Rerun (ours, batched) vs JSON MCAP + per-sample rr.log."""
         from learn_hil.cli._common import print_json, print_table
         from learn_hil.telemetry.bench import bench as run
 
-        res = run(drones, rate_hz, flight_s, baseline_s, kill)
+        res = run(drones, rate_hz, flight_s, baseline_s, kill, repeats)
         if json_out:
             print_json(res)
             return
         o, b = res["ours"], res["baseline"]
-        print_table(["", "x real time", "x real time (cpu)", "MCAP B/drone-min", "RRD B/drone-min"], [
-            ["ours (protobuf MCAP + send_columns)", o["x_real_time"], o["x_real_time_cpu"],
+        print_table(["", "x real time (best / median)", "x real time cpu (best / median)", "MCAP B/drone-min",
+                     "RRD B/drone-min"], [
+            ["ours (bulk protobuf MCAP + send_columns)",
+             f"{o['x_real_time_best']:.2f} / {o['x_real_time_median']:.2f}",
+             f"{o['x_real_time_cpu_best']:.2f} / {o['x_real_time_cpu_median']:.2f}",
              int(res["ours_mcap_bytes_per_drone_minute"]), int(res["ours_rrd_bytes_per_drone_minute"])],
-            ["baseline (JSON MCAP + per-sample rr.log)", b["x_real_time"], b["x_real_time_cpu"],
+            ["baseline (JSON MCAP + per-sample rr.log)",
+             f"{b['x_real_time_best']:.2f} / {b['x_real_time_median']:.2f}",
+             f"{b['x_real_time_cpu_best']:.2f} / {b['x_real_time_cpu_median']:.2f}",
              int(res["baseline_mcap_bytes_per_drone_minute"]), int(res["baseline_rrd_bytes_per_drone_minute"])],
         ])
-        print(f"speed-up vs baseline: {res['speedup_vs_baseline']:.2f}x; MCAP size baseline/ours: "
+        print(f"{o['runs']} runs each; speed-up vs baseline (median wall / best wall / median cpu): "
+              f"{res['speedup_vs_baseline']:.2f}x / {res['speedup_vs_baseline_best']:.2f}x / "
+              f"{res['speedup_vs_baseline_cpu']:.2f}x; MCAP size baseline/ours: "
               f"{res['mcap_size_ratio_baseline_over_ours']:.2f}x")
         for key in ("kill_real_time", "kill_flat_out"):
             if key in res:

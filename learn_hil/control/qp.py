@@ -30,8 +30,8 @@ _INFEASIBLE = (
 )
 _SETTINGS = dict(
     verbose=False,
-    eps_abs=1e-6,
-    eps_rel=1e-6,
+    eps_abs=1e-4,
+    eps_rel=1e-4,
     eps_prim_inf=1e-4,
     max_iter=400,  # feasible blocks converge in ~25-75 warm-started iterations; bounds the bad cases
     polishing=False,

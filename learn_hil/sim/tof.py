@@ -54,17 +54,19 @@ def cast_rays_r2(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, obstacle_xy: n
         if obstacle_xy.shape[1]:
             # cylinders: |o + t d - c|^2 = r^2; with e = c - o: t^2 - 2 (d.e) t + |e|^2 - r^2 = 0,
             # first hit t = d.e - sqrt((d.e)^2 - |e|^2 + r^2) when the centre is ahead (d.e > 0).
-            # Absent slots (r^2 = -inf) give NaN and are never < the wall range.
+            # Misses are NaN (sqrt of a negative: behind, or the ray passes by; absent slots have
+            # |e|^2 - r^2 = +inf) and np.fmin skips them. Layout (B, O, 32): reduce over O.
             e = obstacle_xy - origin_xy[:, None, :]  # (B, O, 2)
             c = np.einsum("boi,boi->bo", e, e)
             c -= obstacle_r2  # |e|^2 - r^2 (+inf for absent slots)
-            proj = d @ np.swapaxes(e, 1, 2)  # (B, 32, O): d.e
+            proj = e @ np.swapaxes(d, 1, 2)  # (B, O, 32): d.e
+            np.sqrt(proj, out=proj)  # NaN where the centre is behind the ray ...
+            np.multiply(proj, proj, out=proj)  # ... then d.e again
             disc = proj * proj
-            disc -= c[:, None, :]
+            disc -= c[:, :, None]
             np.sqrt(disc, out=disc)
-            np.subtract(proj, disc, out=proj)  # NaN where the ray misses, < 0 behind
-            proj[~(proj >= 0.0)] = np.inf
-            np.minimum(rng, proj.min(axis=2), out=rng)
+            proj -= disc
+            np.fmin(rng, np.fmin.reduce(proj, axis=1), out=rng)
             inside = (c <= 0.0).any(axis=1)  # the ray origin is inside a cylinder: reads 0
             if inside.any():
                 rng[inside] = 0.0

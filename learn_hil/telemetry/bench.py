@@ -205,12 +205,44 @@ def child(path: str, n_drones: int, rate_hz: float, pace: float) -> None:
                 time.sleep(ahead)
 
 
+def warm_imports() -> None:
+    """Import what both ways use before timing (a flight pays this once, not per second)."""
+    import foxglove_schemas_protobuf.FrameTransforms_pb2  # noqa: F401
+    import mcap.writer  # noqa: F401
+    import rerun  # noqa: F401
+    import zstandard  # noqa: F401
+
+    from learn_hil.telemetry import recorder, rerun_sink, schema, topics  # noqa: F401
+
+    schema.sample_descriptor_set()
+    for name in (topics.SCHEMA_FRAME_TRANSFORMS, topics.SCHEMA_SCENE_UPDATE, topics.SCHEMA_POSES_IN_FRAME,
+                 topics.SCHEMA_LOG):
+        schema.foxglove_descriptor_set(name)
+
+
+def _summarise(runs: list[dict]) -> dict:
+    """The median run (by wall rate) plus best/median of the wall and CPU rates over all runs."""
+    by_wall = sorted(runs, key=lambda r: r["x_real_time"])
+    out = dict(by_wall[len(by_wall) // 2])
+    wall = [r["x_real_time"] for r in runs]
+    cpu = [r["x_real_time_cpu"] for r in runs]
+    out.update({"runs": len(runs), "x_real_time_best": max(wall), "x_real_time_median": float(np.median(wall)),
+                "x_real_time_cpu_best": max(cpu), "x_real_time_cpu_median": float(np.median(cpu))})
+    return out
+
+
 def bench(n_drones: int = 24, rate_hz: float = 100.0, duration_s: float = 20.0,
-          baseline_s: float = 4.0, kill: bool = True) -> dict:
+          baseline_s: float = 4.0, kill: bool = True, repeats: int = 3) -> dict:
+    """Ours and the baseline `repeats` times each, alternating (the machine is shared: a load
+    spike hits both), imports warmed first; ratios are median over median (and best over best)."""
+    warm_imports()
     with tempfile.TemporaryDirectory(prefix="learn-hil-bench-") as tmp:
         out = Path(tmp)
-        ours = run_ours(out, n_drones, rate_hz, duration_s)
-        base = run_baseline(out, n_drones, rate_hz, baseline_s)
+        ours_runs, base_runs = [], []
+        for _ in range(max(1, int(repeats))):
+            ours_runs.append(run_ours(out, n_drones, rate_hz, duration_s))
+            base_runs.append(run_baseline(out, n_drones, rate_hz, baseline_s))
+        ours, base = _summarise(ours_runs), _summarise(base_runs)
         drone_minutes_ours = n_drones * duration_s / 60.0
         drone_minutes_base = n_drones * baseline_s / 60.0
         result = {
@@ -220,7 +252,9 @@ def bench(n_drones: int = 24, rate_hz: float = 100.0, duration_s: float = 20.0,
             "ours_rrd_bytes_per_drone_minute": ours["rrd_bytes"] / drone_minutes_ours,
             "baseline_mcap_bytes_per_drone_minute": base["mcap_bytes"] / drone_minutes_base,
             "baseline_rrd_bytes_per_drone_minute": base["rrd_bytes"] / drone_minutes_base,
-            "speedup_vs_baseline": ours["x_real_time"] / base["x_real_time"],
+            "speedup_vs_baseline": ours["x_real_time_median"] / base["x_real_time_median"],
+            "speedup_vs_baseline_best": ours["x_real_time_best"] / base["x_real_time_best"],
+            "speedup_vs_baseline_cpu": ours["x_real_time_cpu_median"] / base["x_real_time_cpu_median"],
         }
         result["mcap_size_ratio_baseline_over_ours"] = (result["baseline_mcap_bytes_per_drone_minute"]
                                                         / result["ours_mcap_bytes_per_drone_minute"])
