@@ -104,12 +104,16 @@ class NeighborTable:
 
         Returns (B,) bool: the table changed.
         """
-        m3 = mask[:, :, None]
-        np.copyto(self.pos, pos, where=m3)
-        np.copyto(self.vel, vel, where=m3)
-        self.heard_s[mask] = now_s
-        self.valid |= mask
-        return mask.any(axis=1)
+        flat = np.flatnonzero(mask)
+        if flat.size:
+            s = mask.shape[1]
+            np.reshape(self.pos, (-1, 3))[flat] = np.reshape(pos, (-1, 3))[flat] if pos.shape[1] == s else \
+                np.broadcast_to(pos, self.pos.shape).reshape(-1, 3)[flat]
+            np.reshape(self.vel, (-1, 3))[flat] = np.reshape(vel, (-1, 3))[flat] if vel.shape[1] == s else \
+                np.broadcast_to(vel, self.vel.shape).reshape(-1, 3)[flat]
+            self.heard_s.reshape(-1)[flat] = now_s
+            self.valid |= mask
+        return np.logical_or.reduce(mask, axis=1)
 
     def expire(self, now_s: float) -> np.ndarray:
         """Drop entries older than the timeout; returns (B,) bool: an entry was dropped."""

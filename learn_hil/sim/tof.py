@@ -38,17 +38,17 @@ def cast_rays_r2(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, obstacle_xy: n
     """`cast_rays` with squared radii (B, O) where a masked (absent) slot holds -inf."""
     b = origin_xy.shape[0]
     ang = body_yaw_rad[:, None] + RAY_YAW_BODY_RAD  # (B, 32)
-    d = np.empty((b, RAY_YAW_BODY_RAD.shape[0], 2))  # unit ray directions
-    np.cos(ang, out=d[:, :, 0])
-    np.sin(ang, out=d[:, :, 1])
+    d = np.empty((b, 2, RAY_YAW_BODY_RAD.shape[0]))  # unit ray directions, x row then y row
+    np.cos(ang, out=d[:, 0])
+    np.sin(ang, out=d[:, 1])
     # walls: the plane a ray heads for along each axis is at sign(d) * half; distance
     # (half - sign(d) o) / |d| (a ray parallel to a wall never reaches it: +inf)
-    sgn = np.copysign(1.0, d)
-    num = sgn * origin_xy[:, None, :]
-    np.subtract(half_room_xy[:, None, :], num, out=num)
+    num = np.copysign(1.0, d)
+    num *= origin_xy[:, :, None]
+    np.subtract(half_room_xy[:, :, None], num, out=num)
     with np.errstate(divide="ignore", invalid="ignore"):
         num /= np.abs(d)
-        rng = num.min(axis=2)
+        rng = np.minimum(num[:, 0], num[:, 1])
         np.minimum(rng, max_range_m, out=rng)
         np.maximum(rng, 0.0, out=rng)
         if obstacle_xy.shape[1]:
@@ -59,7 +59,7 @@ def cast_rays_r2(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, obstacle_xy: n
             e = obstacle_xy - origin_xy[:, None, :]  # (B, O, 2)
             c = np.einsum("boi,boi->bo", e, e)
             c -= obstacle_r2  # |e|^2 - r^2 (+inf for absent slots)
-            proj = e @ np.swapaxes(d, 1, 2)  # (B, O, 32): d.e
+            proj = e @ d  # (B, O, 32): d.e
             np.sqrt(proj, out=proj)  # NaN where the centre is behind the ray ...
             np.multiply(proj, proj, out=proj)  # ... then d.e again
             disc = proj * proj
