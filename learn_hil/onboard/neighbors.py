@@ -38,6 +38,17 @@ _PLACEHOLDER_ROW32 = np.tile(_PLACEHOLDER, K).astype(np.float32)
 _CLIP = np.array([layout.NEIGHBOR_POS_CLIP_M] * 3 + [layout.NEIGHBOR_VEL_CLIP_MPS] * 3)
 
 
+_ROW_VIEW = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
+
+
+def rows_any(mask: np.ndarray) -> np.ndarray:
+    """(B, S) bool -> (B,) any over each row (a byte view for short contiguous rows)."""
+    view = _ROW_VIEW.get(mask.shape[1])
+    if view is not None and mask.dtype == np.bool_ and mask.flags.c_contiguous:
+        return mask.view(view).reshape(-1) != 0
+    return mask.any(axis=1)
+
+
 def ids_ascending(nbr_id: np.ndarray) -> bool:
     """True when the slots of every table are sorted by strictly increasing id (fast selection)."""
     ids = np.asarray(nbr_id)
@@ -104,22 +115,19 @@ class NeighborTable:
 
         Returns (B,) bool: the table changed.
         """
-        flat = np.flatnonzero(mask)
-        if flat.size:
-            s = mask.shape[1]
-            np.reshape(self.pos, (-1, 3))[flat] = np.reshape(pos, (-1, 3))[flat] if pos.shape[1] == s else \
-                np.broadcast_to(pos, self.pos.shape).reshape(-1, 3)[flat]
-            np.reshape(self.vel, (-1, 3))[flat] = np.reshape(vel, (-1, 3))[flat] if vel.shape[1] == s else \
-                np.broadcast_to(vel, self.vel.shape).reshape(-1, 3)[flat]
-            self.heard_s.reshape(-1)[flat] = now_s
+        if mask.shape[1] and mask.any():
+            m3 = np.repeat(mask[:, :, None], 3, axis=2)  # a full-shape mask: copyto is fastest with it
+            np.copyto(self.pos, pos, where=m3)
+            np.copyto(self.vel, vel, where=m3)
+            np.copyto(self.heard_s, now_s, where=mask)
             self.valid |= mask
-        return np.logical_or.reduce(mask, axis=1)
+        return rows_any(mask)
 
     def expire(self, now_s: float) -> np.ndarray:
         """Drop entries older than the timeout; returns (B,) bool: an entry was dropped."""
         stale = self.valid & (now_s - self.heard_s > self.timeout_s + 1e-9)
         self.valid &= ~stale
-        return stale.any(axis=1)
+        return rows_any(stale)
 
     def age_s(self, now_s: float) -> np.ndarray:
         """(B, S) age of each entry (inf where never heard)."""

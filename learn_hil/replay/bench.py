@@ -3,7 +3,8 @@
 A recording of `drones` quads flying Straight Line for `duration_s` is made in simulation with
 the C core onboard (`learn_hil.replay.synthetic`), then replayed open loop through
     python batched  (`replay_python`, vectorised over all samples of a drone),
-    c segmented     (`replay_c`, all drones x segments side by side in one C call per row),
+    c sequence      (`replay_c`: one `step_sequence` C call per drone segment, segments on
+                     worker threads, one per core),
 and, as the baseline of the same run, through the naive per-sample loops (`OnboardLoop.step`,
 `CorePolicy.step` one sample at a time) on the first `naive_samples` samples of one drone,
 extrapolated per sample. Real-time factor = recorded flight time / wall time for the whole
@@ -74,7 +75,7 @@ def run_bench(*, drones: int = 8, duration_s: float = 20.0, naive_samples: int =
         threads.__exit__(None, None, None)
         per_py_naive = wall_py_naive / k * samples
         per_c_naive = wall_c_naive / k * samples
-        for name, wall, base in (("python batched", wall_py, per_py_naive), ("c segmented", wall_c, per_c_naive),
+        for name, wall, base in (("python batched", wall_py, per_py_naive), ("c step_sequence", wall_c, per_c_naive),
                                  ("python naive loop (baseline)", per_py_naive, per_py_naive),
                                  ("c naive loop (baseline)", per_c_naive, per_c_naive)):
             out["rows"].append({"implementation": name, "wall_s": wall, "rtf": flight_s / wall,

@@ -7,10 +7,11 @@ fed a new ToF frame and e_n only for rows with a new neighbor observation, then 
 stale-ToF hover hold is reproduced from the frame ages; attention + head run on all rows at once.
 
 C core (`learn_hil.onboard.ccore.CorePolicy`, the code that flies): the drone's timeline is cut
-into segments at rows that feed a ToF frame; each segment runs in its own context, all segments
-side by side in one `step_batch` call per row. A segment starts with the ToF frame and the
+into segments at rows that feed a ToF frame (only as many as there are worker threads); each
+segment runs in its own context through ONE `step_sequence` call, segments on parallel threads.
+A segment starts with the ToF frame and the
 neighbor observation of its first row fed, so its context state equals the sequential one (frame
-age 0, hold cleared, same embeddings): exact, and many contexts per C call. (With the ToF filter
+age 0, hold cleared, same embeddings): exact, and one C call per segment. (With the ToF filter
 on, tof_alpha < 1, the filter state carries over frames and the timeline runs as one segment.)
 """
 
@@ -136,60 +137,59 @@ def _segments(inp: DroneInputs, target: int, exact_cuts: bool) -> list[tuple[int
     return list(zip(starts.tolist(), ends.tolist(), strict=True))
 
 
+def _segment_count(n_drones: int, threads: int) -> int:
+    """Segments per drone so that every worker thread has work (1 when drones >= threads)."""
+    return max(1, -(-threads // max(n_drones, 1)))
+
+
 def replay_c(core_factory, inputs: list[DroneInputs], *, thrust_offset: float = 0.0, tof_alpha: float = 1.0,
-             stale_ms: int = 500, segments_per_drone: int = 64) -> list[dict[str, np.ndarray]]:
+             stale_ms: int = 500, segments_per_drone: int | None = None,
+             threads: int | None = None) -> list[dict[str, np.ndarray]]:
     """Replay every drone through the C core: `core_factory(n_contexts)` -> CorePolicy.
 
-    Returns one dict per drone: thrust (n, 4), attention (n, 9), neighbor_obs fed (n, 12), mode (n,).
+    Each segment runs in its own context through `CorePolicy.step_sequence` (one C call for the
+    whole segment, per-row new-frame flags; the first row feeds its ToF frame and neighbor
+    observation). Segments run on `threads` worker threads (ctypes releases the GIL during the
+    call; default: the CPU count). Returns one dict per drone: thrust (n, 4), attention (n, 9),
+    neighbor_obs fed (n, 12), mode (n,).
     """
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    threads = max(1, int(threads if threads is not None else (os.cpu_count() or 1)))
+    per_drone = segments_per_drone if segments_per_drone is not None else _segment_count(len(inputs), threads)
     segs = []  # (drone index, start, end)
     for d, inp in enumerate(inputs):
-        for a, b in _segments(inp, segments_per_drone, tof_alpha >= 1.0):
-            segs.append((d, a, b))
+        for a, b in _segments(inp, per_drone, tof_alpha >= 1.0):
+            if b > a:
+                segs.append((d, a, b))
     outs = [{"thrust": np.zeros((len(i), layout.ACTION_DIM), np.float32),
              "attention": np.zeros((len(i), layout.ATTENTION_DIM), np.float32),
              "neighbor_obs": np.zeros((len(i), layout.NEIGHBOR_DIM), np.float32),
              "mode": np.zeros(len(i), np.uint8)} for i in inputs]
     if not segs:
         return outs
-    m = len(segs)
-    core = core_factory(m)
-    for c in range(m):
+    core = core_factory(len(segs))
+
+    def run(c: int) -> None:
+        d, a, b = segs[c]
+        inp = inputs[d]
+        core.reset(c)
         core.set_params(c, thrust_offset=thrust_offset, tof_alpha=tof_alpha, stale_ms=stale_ms)
-    length = max(b - a for _, a, b in segs)
-    # gather tables: row index per (step j, context c); contexts past their end repeat their last row
-    seg_d = np.array([s[0] for s in segs])
-    seg_a = np.array([s[1] for s in segs])
-    seg_len = np.array([s[2] - s[1] for s in segs])
-    # flatten every drone's arrays into one table so one fancy index per step serves all contexts
-    offsets = np.concatenate([[0], np.cumsum([len(i) for i in inputs])])
-    cat = {k: np.concatenate([getattr(i, k) for i in inputs]) for k in
-           ("state", "goal", "now_ms", "tof_mm", "tof_new", "neighbor_obs", "neighbor_new")}
-    base = offsets[seg_d] + seg_a
-    thrust = np.empty((length, m, layout.ACTION_DIM), np.float32)
-    att = np.empty((length, m, layout.ATTENTION_DIM), np.float32)
-    nbr = np.empty((length, m, layout.NEIGHBOR_DIM), np.float32)
-    modes = np.empty((length, m), np.uint8)
-    for j in range(length):
-        rows = base + np.minimum(j, seg_len - 1)
-        tof_new = cat["tof_new"][rows]
-        nbr_new = cat["neighbor_new"][rows]
-        if j == 0:
-            tof_new = np.ones(m, bool)
-            nbr_new = np.ones(m, bool)
-        else:
-            done = j >= seg_len
-            tof_new = tof_new & ~done
-            nbr_new = nbr_new & ~done
-        thrust[j], att[j], nbr[j], modes[j] = core.step_batch(
-            cat["state"][rows], cat["goal"][rows], cat["now_ms"][rows], tof_mm=cat["tof_mm"][rows],
-            tof_new=tof_new, neighbor_obs=cat["neighbor_obs"][rows], neighbor_new=nbr_new)
-    for c, (d, a, b) in enumerate(segs):
-        k = b - a
-        outs[d]["thrust"][a:b] = thrust[:k, c]
-        outs[d]["attention"][a:b] = att[:k, c]
-        outs[d]["neighbor_obs"][a:b] = nbr[:k, c]
-        outs[d]["mode"][a:b] = modes[:k, c]
+        tof_new = inp.tof_new[a:b].copy()
+        nbr_new = inp.neighbor_new[a:b].copy()
+        tof_new[0] = nbr_new[0] = True
+        res = core.step_sequence(c, inp.state[a:b], inp.goal[a:b], inp.now_ms[a:b], tof_mm=inp.tof_mm[a:b],
+                                 tof_new=tof_new, neighbor_obs=inp.neighbor_obs[a:b], neighbor_new=nbr_new)
+        for key, val in zip(("thrust", "attention", "neighbor_obs", "mode"), res, strict=True):
+            outs[d][key][a:b] = val
+
+    if threads == 1 or len(segs) == 1:
+        for c in range(len(segs)):
+            run(c)
+    else:
+        with ThreadPoolExecutor(min(threads, len(segs))) as pool:
+            list(pool.map(run, range(len(segs))))
     return outs
 
 

@@ -90,6 +90,7 @@ class Collisions:
         qq = 2.0 * arm
         self._qq_d2 = qq * qq + 1e-15
         reach = obstacle_r + arm
+        self._obstacle_planes = np.ascontiguousarray(obstacle_xy.transpose(2, 0, 1))  # (2, W, O)
         self._qo_reach2 = np.where(obstacle_mask, reach * reach, -1.0)[:, None, :]  # (W, 1, O); -1: no slot
         # box of the drone centres without a wall / ceiling contact; the floor is z <= 0, i.e.
         # z < the smallest positive float
@@ -118,8 +119,12 @@ class Collisions:
                 self.wall_collisions > 0) | self.crashed
 
     def _quad_quad(self, pos, vel, omega, rng) -> bool:
-        dp = pos[:, :, None, :] - pos[:, None, :, :]  # (W, N, N, 3): i - j
-        d2 = np.einsum("wijk,wijk->wij", dp, dp)
+        # coordinate planes (3, W, N): the pair differences then have N contiguous values innermost
+        pt = np.ascontiguousarray(pos.transpose(2, 0, 1))
+        sq = pt[:, :, :, None] - pt[:, :, None, :]  # (3, W, N, N): i - j
+        sq *= sq
+        d2 = sq[0] + sq[1]
+        d2 += sq[2]  # (W, N, N), summed in the order of |dp|^2 = dx^2 + dy^2 + dz^2
         contact = d2 <= self._qq_d2
         contact &= self._not_eye
         if not contact.any():
@@ -138,7 +143,7 @@ class Collisions:
         wi, ii = np.nonzero(hit)
         d2[:, self._eye[0]] = np.inf
         jj = np.argmin(d2[wi, ii], axis=1)
-        d = dp[wi, ii, jj]
+        d = pos[wi, ii] - pos[wi, jj]
         normal = d / (_norm(d) + 1e-12)
         vrel = vel[wi, ii] - vel[wi, jj]
         vn = np.einsum("ij,ij->i", vrel, normal)
@@ -152,8 +157,10 @@ class Collisions:
         return event
 
     def _quad_obstacle(self, pos, vel, omega, rng, arm: float) -> bool:
-        dxy = pos[:, :, None, :2] - self.obstacle_xy[:, None, :, :]  # (W, N, O, 2)
-        hd2 = np.einsum("wnok,wnok->wno", dxy, dxy)
+        pt = np.ascontiguousarray(pos[:, :, :2].transpose(2, 0, 1))  # (2, W, N)
+        sq = pt[:, :, :, None] - self._obstacle_planes[:, :, None, :]  # (2, W, N, O)
+        sq *= sq
+        hd2 = sq[0] + sq[1]  # (W, N, O) horizontal distance^2
         contact = hd2 <= self._qo_reach2
         if not contact.any():
             if self._qo_any:
@@ -171,7 +178,7 @@ class Collisions:
         reach_k = self.obstacle_r[wi] + arm  # (K, O)
         gap = np.where(contact[wi, ii], np.sqrt(hd2[wi, ii]) - reach_k, np.inf)
         kk = np.argmin(gap, axis=1)
-        d = dxy[wi, ii, kk]
+        d = pos[wi, ii, :2] - self.obstacle_xy[wi, kk]
         dn = _norm(d)
         normal = np.where(dn > 1e-9, d / np.maximum(dn, 1e-12), np.array([1.0, 0.0]))
         r_out = reach_k[np.arange(len(kk)), kk][:, None] + 1e-6

@@ -272,8 +272,7 @@ class OUThrustNoise:
 
     def _refill(self, st: RigidBodyState, n: int) -> None:
         a = self.dyn.noise_a
-        noise = self.rng.standard_normal((n,) + st.thrust_noise.shape)
-        noise *= self.dyn.noise_b
+        noise = self.rng.standard_normal((n,) + st.thrust_noise.shape, dtype=np.float32) * np.float64(self.dyn.noise_b)
         prev = st.thrust_noise
         for k in range(n):
             row = noise[k]

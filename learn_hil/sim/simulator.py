@@ -251,7 +251,8 @@ class NoisePool:
     def take(self, n_rows: int) -> np.ndarray:
         """(n_rows, *row_shape) fresh noise."""
         if self._next + n_rows > len(self._pool):
-            self._pool = self.rng.standard_normal((max(self.block_rows, n_rows),) + self.row_shape) * self.sigma
+            shape = (max(self.block_rows, n_rows),) + self.row_shape
+            self._pool = self.rng.standard_normal(shape, dtype=np.float32) * np.float64(self.sigma)
             self._next = 0
         k = self._next
         self._next += n_rows
@@ -270,7 +271,7 @@ class EstimatorNoise:
 
     def take(self) -> np.ndarray:
         if self._next >= len(self._block):
-            z = self.rng.standard_normal((self.block_steps, self.m, 9)) * self.sigma
+            z = self.rng.standard_normal((self.block_steps, self.m, 9), dtype=np.float32) * self.sigma
             block = np.zeros((self.block_steps, self.m, layout.STATE_DIM))
             block[:, :, 0:6] = z[:, :, 0:6]
             block[:, :, 10:13] = z[:, :, 6:9]
@@ -286,13 +287,15 @@ class GoalCache:
     one call per control step; after every trajectory ended the final goal is returned.
     """
 
-    def __init__(self, batch, control_dt_s: float, chunk: int = 25):
+    def __init__(self, batch, control_dt_s: float, chunk: int | None = None):
         from learn_hil.trajectory import TrajectoryBatch
 
         self.batch = batch
         self.control_dt_s = control_dt_s
-        self.chunk = chunk
         m = len(batch.total_s)
+        if chunk is None:  # ~2000 evaluations per call: few calls, and the gathered coefficients stay in cache
+            chunk = max(1, min(25, 2048 // m))
+        self.chunk = chunk
         self.m = m
         reps = (chunk,) + (1,) * (batch.dcoeffs.ndim - 1)
         self.tiled = TrajectoryBatch(np.tile(batch.dcoeffs, reps), np.tile(batch.starts_s, (chunk, 1)),

@@ -7,6 +7,11 @@ seconds recorded per wall second (multiples of real time). Loss on kill: a child
 records at real-time pace and is SIGKILLed; the loss is the last flight time it had handed
 to the recorder minus the last one recovered from the truncated file.
 
+Imports (rerun, mcap, protobuf schemas) are warmed before timing: a flight pays them once at
+start-up, and timing them made "ours" (run first) look slower than it is. Each way runs
+`repeats` times, alternating, and best and median are reported for wall and process CPU time
+(CPU time includes Rerun's own threads); the machine is shared, so wall time is noisy.
+
 Also `python -m learn_hil.telemetry.bench child PATH N_DRONES RATE_HZ PACE` (the child).
 """
 

@@ -96,6 +96,7 @@ def score(result: dict) -> float:
 
 def table_markdown(result: dict, *, title: str = "") -> str:
     """The paper's columns as a Markdown table, one LEARN and one SBC row per scenario."""
+    result = {k: v for k, v in result.items() if k != "hover"}
     cols = [c for c in MAIN_COLUMNS if c in COLUMNS]
     lines = [f"### {title}" if title else "", "", "| Scenario | Controller | N | " + " | ".join(cols) + " |",
              "|" + "---|" * (len(cols) + 3)]
@@ -150,3 +151,25 @@ def main(argv: list[str] | None = None) -> None:
 
 if __name__ == "__main__":
     main()
+
+
+def merge_reports(paths: list[str | Path]) -> dict:
+    """Merge evaluation JSONs ({scenario: {controller: metrics}}) written by `main`."""
+    import json
+
+    out: dict = {}
+    for p in paths:
+        for name, row in json.loads(Path(p).read_text()).items():
+            out.setdefault(name, {}).update(row)
+    return out
+
+
+def report_markdown(result: dict, *, header: str = "") -> str:
+    """The evaluation as Markdown: the paper's table (LEARN vs SBC) plus the hover check."""
+    table = {k: v for k, v in result.items() if k != "hover"}
+    text = (header + "\n\n" if header else "") + table_markdown(table)
+    hov = result.get("hover", {}).get("learn")
+    if hov:
+        text += (f"\nHover (missions/hover.yaml, LEARN): final error {hov['final_error_m']:.3f} m, max error over the "
+                 f"last 3 s {hov['max_error_last_m']:.3f} m.\n")
+    return text

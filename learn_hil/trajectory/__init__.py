@@ -9,6 +9,14 @@ from learn_hil.trajectory.minsnap import (
     solve_min_snap,
     solve_min_snap_dense_reference,
 )
+from learn_hil.trajectory.onboard_planner import (
+    held_derivatives,
+    hermite_piece,
+    planner_go_to,
+    planner_spiral,
+    relative_trajectory,
+    reversed_trajectory,
+)
 from learn_hil.trajectory.packing import (
     POLY4D_PIECE_BYTES,
     TRAJECTORY_MEMORY_BYTES,
@@ -33,12 +41,18 @@ __all__ = [
     "drone_waypoints",
     "flat_outputs",
     "goal_from_derivatives",
+    "held_derivatives",
+    "hermite_piece",
     "pack",
     "pack_compressed",
     "pack_poly4d",
     "plan_drone",
     "plan_min_snap",
     "plan_mission",
+    "planner_go_to",
+    "planner_spiral",
+    "relative_trajectory",
+    "reversed_trajectory",
     "snap_cost",
     "solve_min_snap",
     "solve_min_snap_dense_reference",

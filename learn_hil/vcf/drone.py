@@ -270,11 +270,13 @@ class VirtualDrone:
             self.supervisor.emergency_stop("stabilizer.stop set")
 
     # --- world thread ----------------------------------------------------------------------------
-    def begin_step(self, t_s: float, est_pos: np.ndarray, est_yaw: float) -> tuple[bool, np.ndarray]:
+    def begin_step(self, t_s: float, est_pos: np.ndarray, est_yaw: float) -> tuple[bool, np.ndarray | None]:
         """Apply queued HL commands at t, then the setpoint of this step.
 
         Returns (motors_on, derivatives (4, 4) of x, y, z, yaw: position, velocity, acceleration,
-        jerk), from which the loop builds every drone's goal at once. A low-level setpoint takes
+        jerk), from which the loop builds every drone's goal at once; derivatives None: the HL
+        commander's trajectory (`hlc.setpoint(t_s)`, which the loop evaluates for all drones in
+        one batch). A low-level setpoint takes
         priority over the HL commander (and stops it, like the firmware); zero thrust or a stop
         means motors off.
         """
@@ -304,7 +306,7 @@ class VirtualDrone:
             return self._lowlevel_setpoint(ll, est_pos, est_yaw, motors)
         if not self.hlc.active():
             return False, _hold(est_pos, est_yaw)
-        return motors, self.hlc.setpoint(t_s)[:4]
+        return motors, None
 
     def _lowlevel_setpoint(self, ll, est_pos, est_yaw, motors) -> tuple[bool, np.ndarray]:
         kind, v, _ = ll
@@ -394,5 +396,10 @@ def _euler_deg(q: np.ndarray) -> np.ndarray:
     x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.degrees(np.stack([roll, pitch, yaw], axis=1))
+    return np.degrees(np.stack([roll, pitch, quat_yaw_rad(q)], axis=1))
+
+
+def quat_yaw_rad(q: np.ndarray) -> np.ndarray:
+    """(N,) yaw (ZYX) in radians from quaternions (N, 4) x, y, z, w."""
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))

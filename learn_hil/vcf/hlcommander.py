@@ -17,8 +17,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from learn_hil.vcf.memory import TRAJECTORY_MEMORY_BYTES
-from learn_hil.vcf.poly import Plan, go_to_plan, hermite7, reversed_plan, shifted, time_scaled
+from learn_hil.errors import TrajectoryError
+from learn_hil.trajectory import (
+    POLY4D_PIECE_BYTES,
+    TRAJECTORY_MEMORY_BYTES,
+    PiecewisePolynomial,
+    TrajectoryBatch,
+    held_derivatives,
+    planner_go_to,
+    planner_spiral,
+    relative_trajectory,
+    reversed_trajectory,
+    unpack_compressed,
+    unpack_poly4d,
+)
 
 log = logging.getLogger(__name__)
 
@@ -27,7 +39,6 @@ TAKEOFF_2, LAND_2, TAKEOFF_WITH_VELOCITY, LAND_WITH_VELOCITY, SPIRAL, GO_TO_2, S
     7, 8, 9, 10, 11, 12, 13)
 ENOENT, ENOEXEC, EBUSY, EINVAL = 2, 8, 16, 22
 N_TRAJECTORY_IDS = 31
-POLY4D_PIECE_BYTES = 132
 IDLE, FLYING, LANDING = "idle", "flying", "landing"
 
 
@@ -39,20 +50,16 @@ class TrajectoryDescriptor:
     n_pieces: int
 
 
-def decode_trajectory(memory: bytes, desc: TrajectoryDescriptor) -> Plan:
-    """Plan from trajectory memory: poly4d (32 coefficients, then the duration) or compressed."""
-    if desc.kind == 0:
-        end = desc.offset + desc.n_pieces * POLY4D_PIECE_BYTES
-        if desc.n_pieces < 1 or end > TRAJECTORY_MEMORY_BYTES:
-            raise ValueError(f"{desc.n_pieces} poly4d pieces at offset {desc.offset} exceed the memory")
-        raw = np.frombuffer(memory[desc.offset:end], dtype="<f4").astype(float)
-        raw = raw.reshape(desc.n_pieces, 33)
-        return Plan(raw[:, :32].reshape(-1, 4, 8).copy(), raw[:, 32].copy())
-    if desc.kind == 1:
-        from learn_hil.trajectory import unpack_compressed  # foundation's decoder
+def decode_trajectory(memory: bytes, desc: TrajectoryDescriptor) -> PiecewisePolynomial:
+    """The trajectory a descriptor points at in trajectory memory: poly4d or compressed.
 
-        traj = unpack_compressed(bytes(memory[desc.offset:]), desc.n_pieces)
-        return Plan(np.asarray(traj.coeffs, dtype=float), np.asarray(traj.durations_s, dtype=float))
+    Raises ValueError when it lies outside the memory, TrajectoryError when its data is invalid."""
+    if desc.kind == 0:
+        if desc.n_pieces < 1 or desc.offset + desc.n_pieces * POLY4D_PIECE_BYTES > TRAJECTORY_MEMORY_BYTES:
+            raise ValueError(f"{desc.n_pieces} poly4d pieces at offset {desc.offset} exceed the memory")
+        return unpack_poly4d(bytes(memory[desc.offset:]), desc.n_pieces)
+    if desc.kind == 1:
+        return unpack_compressed(bytes(memory[desc.offset:]), desc.n_pieces)
     raise ValueError(f"unknown trajectory type {desc.kind}")
 
 
@@ -61,25 +68,27 @@ class HighLevelCommander:
         self.name = drone_name
         self.group_mask = 0
         self.state = IDLE
-        self.plan: Plan | None = None
+        self.trajectory: PiecewisePolynomial | None = None  # what is flown, from t_begin_s on
         self.t_begin_s = 0.0
         self.trajectories: dict[int, TrajectoryDescriptor] = {}
         self.trajectory_running = False
         self.errors: list[str] = []
-        self.hold = np.zeros((5, 4))  # setpoint derivatives while no plan is running
+        self.hold = np.zeros((4, 4))  # setpoint derivatives while no trajectory is flown
 
     # --- evaluation (world thread) ---------------------------------------------------------
     def active(self) -> bool:
         return self.state != IDLE
 
     def finished(self, t_s: float) -> bool:
-        return self.plan is None or t_s - self.t_begin_s >= self.plan.total_s
+        return self.trajectory is None or t_s - self.t_begin_s >= self.trajectory.total_duration_s
 
     def setpoint(self, t_s: float) -> np.ndarray:
-        """(5, 4) derivatives 0..4 of x, y, z, yaw at t."""
-        if self.plan is None:
+        """(4, 4) derivatives 0..3 of x, y, z, yaw at t (held with zero derivatives past the end)."""
+        traj = self.trajectory
+        if traj is None:
             return self.hold
-        return self.plan.derivatives(t_s - self.t_begin_s, 5)
+        local = t_s - self.t_begin_s
+        return held_derivatives(traj.derivatives(local, 3), local, traj.total_duration_s)
 
     def update(self, t_s: float) -> None:
         """End of plan bookkeeping: a finished landing stops the motors (as the firmware)."""
@@ -87,13 +96,13 @@ class HighLevelCommander:
             self._stop(t_s)
 
     def _stop(self, t_s: float) -> None:
-        if self.plan is not None:
-            self.hold = self.plan.derivatives(t_s - self.t_begin_s, 5)
+        if self.trajectory is not None:
+            self.hold = self.setpoint(t_s).copy()
             self.hold[1:] = 0.0
-        self.state, self.plan, self.trajectory_running = IDLE, None, False
+        self.state, self.trajectory, self.trajectory_running = IDLE, None, False
 
-    def _start(self, plan: Plan, t_s: float, state: str) -> None:
-        self.plan, self.t_begin_s, self.state = plan, t_s, state
+    def _start(self, traj: PiecewisePolynomial, t_s: float, state: str) -> None:
+        self.trajectory, self.t_begin_s, self.state = traj, t_s, state
 
     # --- commands (bytes in, errno out) ------------------------------------------------------
     def apply(self, data: bytes, t_s: float, estimate_pos: np.ndarray, estimate_yaw: float,
@@ -101,8 +110,8 @@ class HighLevelCommander:
         """Run one command at time t; returns the errno for the reply (0 = success)."""
         try:
             err = self._apply(data, t_s, estimate_pos, estimate_yaw, memory)
-        except (struct.error, ValueError, IndexError) as exc:
-            err = EINVAL if isinstance(exc, struct.error) else ENOEXEC
+        except (struct.error, ValueError, IndexError, TrajectoryError) as exc:
+            err = EINVAL if isinstance(exc, struct.error | TrajectoryError) else ENOEXEC
             msg = f"{self.name}: HL command {data[:1].hex()} rejected: {exc}"
             log.warning(msg)
             self.errors.append(msg)
@@ -122,7 +131,7 @@ class HighLevelCommander:
             s = np.zeros((4, 4))
             s[0, :3], s[0, 3] = estimate_pos, estimate_yaw
             return s
-        return self.setpoint(t_s)[:4].copy()
+        return self.setpoint(t_s).copy()
 
     def _apply(self, data: bytes, t_s: float, pos: np.ndarray, yaw: float, memory: bytes) -> int:
         if not data:
@@ -153,13 +162,13 @@ class HighLevelCommander:
                     return EBUSY
                 start = self._current(t_s, pos, yaw)
                 target = np.array([start[0, 0], start[0, 1], height])
-                self._start(go_to_plan(start, target, yaw if use_current else yaw_cmd, duration), t_s, FLYING)
+                self._start(planner_go_to(start, target, yaw if use_current else yaw_cmd, duration), t_s, FLYING)
                 return 0
             if self.state in (IDLE, LANDING):
                 return EBUSY
             start = self._current(t_s, pos, yaw)
             target = np.array([start[0, 0], start[0, 1], height])
-            self._start(go_to_plan(start, target, start[0, 3] if use_current else yaw_cmd, duration),
+            self._start(planner_go_to(start, target, start[0, 3] if use_current else yaw_cmd, duration),
                         t_s, LANDING)
             self.trajectory_running = False
             return 0
@@ -177,7 +186,7 @@ class HighLevelCommander:
             target, target_yaw = np.array([x, y, z]), yaw_cmd
             if relative:
                 target, target_yaw = target + start[0, :3], yaw_cmd + start[0, 3]
-            self._start(go_to_plan(start, target, target_yaw, duration, linear=bool(linear)), t_s, FLYING)
+            self._start(planner_go_to(start, target, target_yaw, duration, linear=bool(linear)), t_s, FLYING)
             self.trajectory_running = False
             return 0
         if cmd in (START_TRAJECTORY, START_TRAJECTORY_2):
@@ -193,19 +202,19 @@ class HighLevelCommander:
                 return ENOENT
             if not math.isfinite(scale) or scale <= 0:
                 return EINVAL
-            plan = decode_trajectory(memory, desc)
-            if not np.all(np.isfinite(plan.coeffs)) or np.any(plan.durations_s <= 0):
+            traj = decode_trajectory(memory, desc)
+            if not np.all(np.isfinite(traj.coeffs)):
                 return EINVAL
-            plan = time_scaled(plan, scale)
+            traj = traj.time_scaled(scale)
             if rev:
-                plan = reversed_plan(plan)
+                traj = reversed_trajectory(traj)
             start = self._current(t_s, pos, yaw)
-            first = plan.derivatives(0.0, 1)[0]
+            first = traj.evaluate(0.0)
             dyaw = float(start[0, 3] - first[3]) if rel_yaw else 0.0
             dpos = start[0, :3] - first[:3] if rel_pos else np.zeros(3)
             if rel_pos or rel_yaw:
-                plan = shifted(plan, dpos, dyaw, first[:3])
-            self._start(plan, t_s, FLYING)
+                traj = relative_trajectory(traj, dpos, dyaw, first[:3])
+            self._start(traj, t_s, FLYING)
             self.trajectory_running = True
             return 0
         if cmd == SPIRAL:
@@ -216,37 +225,32 @@ class HighLevelCommander:
                 return EBUSY
             if not all(math.isfinite(v) for v in (phi, r0, rf, dz, duration)) or duration <= 0:
                 return EINVAL
-            self._start(self._spiral(self._current(t_s, pos, yaw), bool(sideways), bool(clockwise),
-                                     phi, r0, rf, dz, duration), t_s, FLYING)
+            spiral = planner_spiral(self._current(t_s, pos, yaw), sideways=bool(sideways),
+                                    clockwise=bool(clockwise), phi_rad=phi, r0_m=r0, rf_m=rf, dz_m=dz,
+                                    duration_s=duration)
+            self._start(spiral, t_s, FLYING)
             self.trajectory_running = False
             return 0
         return ENOEXEC
 
-    @staticmethod
-    def _spiral(start: np.ndarray, sideways: bool, clockwise: bool, phi: float, r0: float, rf: float,
-                dz: float, duration: float) -> Plan:
-        """Spiral about a centre r0 to the drone's left (right when clockwise), as pieces of
-        7th-order Hermite segments through exact samples (position, velocity, acceleration)."""
-        yaw0 = start[0, 3]
-        sgn = -1.0 if clockwise else 1.0
-        left = np.array([-math.sin(yaw0), math.cos(yaw0)]) * sgn
-        centre = start[0, :2] + left * r0
-        a0 = math.atan2(-left[1], -left[0])
-        n = max(1, math.ceil(abs(phi) / (math.pi / 4)))
-        dt = duration / n
 
-        def sample(t: float) -> np.ndarray:
-            # position/derivatives via finite evaluation of the closed form
-            def p(tt: float) -> np.ndarray:
-                s = tt / duration
-                ang = a0 + sgn * phi * s
-                r = r0 + (rf - r0) * s
-                yaw = yaw0 + sgn * phi * s if sideways else yaw0
-                return np.array([centre[0] + r * math.cos(ang), centre[1] + r * math.sin(ang),
-                                 start[0, 2] + dz * s, yaw])
-            h = 1e-3
-            return np.stack([p(t), (p(t + h) - p(t - h)) / (2 * h),
-                             (p(t + h) - 2 * p(t) + p(t - h)) / h**2, np.zeros(4)])
+class SetpointBatch:
+    """The setpoints of many commanders in one `TrajectoryBatch` evaluation per control step.
 
-        pieces = [hermite7(dt, sample(i * dt), sample((i + 1) * dt)) for i in range(n)]
-        return Plan(np.stack(pieces), np.full(n, dt))
+    The batch is restacked only when the set of trajectories flown changes (a command), so a
+    step costs one vectorised evaluation however many drones fly.
+    """
+
+    def __init__(self) -> None:
+        self._trajs: list[PiecewisePolynomial] = []
+        self._batch: TrajectoryBatch | None = None
+
+    def derivatives(self, commanders: list[HighLevelCommander], t_s: float) -> np.ndarray:
+        """(n, 4, 4) setpoint derivatives 0..3 of commanders that all fly a trajectory."""
+        trajs = [c.trajectory for c in commanders]
+        if (self._batch is None or len(trajs) != len(self._trajs)
+                or any(a is not b for a, b in zip(trajs, self._trajs, strict=True))):
+            self._trajs = trajs
+            self._batch = TrajectoryBatch.stack(trajs)
+        local = t_s - np.array([c.t_begin_s for c in commanders])
+        return held_derivatives(self._batch.derivatives(local), local, self._batch.total_s)

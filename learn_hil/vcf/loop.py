@@ -18,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from learn_hil import wire
-from learn_hil.vcf.drone import VirtualDrone, write_snapshots
-from learn_hil.vcf.poly import goals_from_derivatives
-from learn_hil.vcf.world import yaw_of
+from learn_hil.trajectory import goal_from_derivatives
+from learn_hil.vcf.drone import VirtualDrone, quat_yaw_rad, write_snapshots
+from learn_hil.vcf.hlcommander import SetpointBatch
 
 log = logging.getLogger(__name__)
 MAX_LAG_S = 0.25
@@ -67,6 +67,7 @@ class OnboardLoop:
         self.goals = np.zeros((n, 13))
         self.thrust = np.zeros((n, 4))
         self._deriv = np.zeros((n, 4, 4))
+        self._setpoints = SetpointBatch()
         self.snap = np.stack([d.snapshot for d in drones])  # (N, V): each drone's snapshot is a row view
         for i, d in enumerate(drones):
             d.snapshot = self.snap[i]
@@ -113,11 +114,18 @@ class OnboardLoop:
         t_s = self.tick * self.dt_s
         t_ms = int(round(t_s * 1000))
         est = self.world.estimate()  # (N, 13)
+        yaw = quat_yaw_rad(est[:, 6:10]).tolist()
+        hl_rows = []
         for i, d in enumerate(self.drones):
-            on, deriv = d.begin_step(t_s, est[i, :3], yaw_of(est[i, 6:10]))
+            on, deriv = d.begin_step(t_s, est[i, :3], yaw[i])
             self.motors_on[i] = on
-            self._deriv[i] = deriv
-        self.goals = goals_from_derivatives(self._deriv)
+            if deriv is None:
+                hl_rows.append(i)
+            else:
+                self._deriv[i] = deriv
+        if hl_rows:
+            self._deriv[hl_rows] = self._setpoints.derivatives([self.drones[i].hlc for i in hl_rows], t_s)
+        self.goals = goal_from_derivatives(self._deriv)
         out = self.flight.act(self, est, t_ms)
         self.thrust = np.where(self.motors_on[:, None], out.thrust, 0.0)
         self.world.step(self.thrust, self.motors_on, self.goals)
