@@ -138,3 +138,46 @@ def test_learn_controller_runs_the_c_core():
             assert fleet.drones[0].snapshot[LOG_INDEX["learnInfo.mode"]] == wire.MODE_CLASSIC
         finally:
             close(cf)
+
+
+def _stepped_fleet(controller: str) -> VirtualFleet:
+    """Two drones taking off, stepped by hand (no threads, no sockets in use)."""
+    import struct
+
+    fleet = VirtualFleet(small_mission(), base_port=free_base_port(2), controller=controller, start=False)
+    for d in fleet.drones:
+        d.pending_hl.append(struct.pack("<BBff?f", 7, 0, 0.5, 0.0, False, 1.0))
+    return fleet
+
+
+def test_ctrl_hz_holds_policy_thrusts_between_policy_steps():
+    fleet = _stepped_fleet("learn")
+    try:
+        fleet.drones[0].params.set_local("learn.ctrlHz", 25)  # every 4th 100 Hz step
+        thrusts = []
+        for _ in range(40):
+            fleet.loop.step()
+            thrusts.append(fleet.loop.thrust.copy())
+        t = np.array(thrusts[1:])  # (39, 2, 4), from tick 1
+        changed = np.any(np.diff(t, axis=0) != 0, axis=2)  # (38, 2): thrust changed at tick k + 2
+        ticks = np.arange(2, 40)
+        assert not changed[ticks % 4 != 0, 0].any(), "a 25 Hz policy changed its thrust between its steps"
+        assert changed[ticks % 4 == 0, 0].all()
+        assert changed[:, 1].mean() > 0.9  # the 100 Hz drone acts at every step
+    finally:
+        fleet.close()
+
+
+def test_nbr_hz_sets_each_senders_broadcast_rate():
+    fleet = _stepped_fleet("tracking")
+    try:
+        fleet.drones[0].params.set_local("learn.nbrHz", 20)
+        fleet.drones[1].params.set_local("learn.nbrHz", 100)
+        fleet.loop.step()  # the params reach the world at this step
+        before = fleet.world.delivered.copy()
+        for _ in range(200):  # 2 s
+            fleet.loop.step()
+        heard = fleet.world.delivered - before  # each sender's packets at its one receiver
+        assert abs(heard[0] - 40) <= 1 and abs(heard[1] - 200) <= 1, heard
+    finally:
+        fleet.close()

@@ -1,4 +1,5 @@
-"""The virtual Crazyflie's CRTP server, against raw sockets and the real cflib (kinematic world)."""
+"""The virtual Crazyflie's CRTP server, against raw sockets and the real cflib (real simulator,
+plain tracking controller, ToF off to keep it cheap)."""
 
 from __future__ import annotations
 
@@ -43,7 +44,7 @@ def mission(n: int = 2) -> Mission:
 
 @pytest.fixture
 def fleet():
-    f = VirtualFleet(mission(2), base_port=free_base_port(2), world="kinematic")
+    f = VirtualFleet(mission(2), base_port=free_base_port(2), controller="tracking", tof=False)
     yield f
     f.close()
 
@@ -197,14 +198,14 @@ def test_garbage_never_crashes(fleet):
 def test_emergency_stop_both_paths(fleet):
     for i, (port, ch) in enumerate([(9, 1), (6, 1)]):
         raw = Raw(fleet.ports[i])
-        raw.rpc(8, 0, struct.pack("<BBff?f", 7, 0, 1.0, 0.0, False, 0.5))
-        time.sleep(0.7)
-        assert fleet.positions()[i, 2] > 0.9
+        raw.rpc(8, 0, struct.pack("<BBff?f", 7, 0, 0.5, 0.0, False, 0.8))
+        time.sleep(1.2)
+        assert fleet.positions()[i, 2] > 0.4
         raw.send(port, ch, b"\x03")
         time.sleep(0.8)
         bits = struct.unpack("<H", raw.rpc(9, 0, b"\x0c")[1:3])[0]
         assert bits & (1 << 6)  # locked
-        assert fleet.positions()[i, 2] == 0.0
+        assert fleet.positions()[i, 2] < 0.05 and not fleet.loop.motors_on[i]  # motors off: fell
         assert raw.rpc(9, 1, b"\x01\x01") == b"\x81\x00\x01"  # arming refused when locked
         raw.close()
 
@@ -325,7 +326,7 @@ def test_fleet_up_cli(tmp_path):
     fleet_cli.register(app, bench)
     mission = os.path.join(os.path.dirname(__file__), "..", "missions", "hover.yaml")
     res = CliRunner().invoke(app, ["fleet", "up", mission, "--base-port", str(free_base_port(8)),
-                                   "--duration", "0.5", "--controller", "kinematic", "--json"])
+                                   "--duration", "0.5", "--controller", "tracking", "--json"])
     assert res.exit_code == 0, res.output
     assert '"steps"' in res.output
 
@@ -364,22 +365,25 @@ def test_every_request_answered_once_under_log_load(fleet):
 
 def test_low_level_setpoints_take_priority(fleet):
     raw = Raw(fleet.ports[0])
-    raw.rpc(8, 0, struct.pack("<BBff?f", 7, 0, 1.0, 0.0, False, 0.3))  # HL takeoff
-    time.sleep(0.4)
-    assert fleet.positions()[0, 2] > 0.9
+    raw.rpc(8, 0, struct.pack("<BBff?f", 7, 0, 0.6, 0.0, False, 0.8))  # HL takeoff
+    time.sleep(1.2)
+    assert fleet.positions()[0, 2] > 0.5
     for _ in range(3):  # a position setpoint overrides (and stops) the HL commander
-        raw.send(7, 0, b"\x07" + struct.pack("<ffff", 0.2, 0.3, 0.7, 0.0))
+        raw.send(7, 0, b"\x07" + struct.pack("<ffff", 0.1, 0.1, 0.5, 0.0))
         time.sleep(0.05)
     time.sleep(0.05)
-    assert np.allclose(fleet.positions()[0], [0.2, 0.3, 0.7], atol=1e-6)
+    with fleet.loop.lock:  # the setpoint is the goal the controller flies to
+        assert np.allclose(fleet.loop.goals[0, :3], [0.1, 0.1, 0.5], atol=1e-6)
     assert not fleet.drones[0].hlc.active()
+    time.sleep(0.5)
+    assert np.allclose(fleet.positions()[0], [0.1, 0.1, 0.5], atol=0.1)
     raw.send(3, 0, struct.pack("<fffH", 0.0, 0.0, 0.0, 0))  # cflib's zero setpoint on close
     time.sleep(0.6)
-    assert fleet.positions()[0, 2] == 0.0  # motors off: fell to the floor
+    assert fleet.positions()[0, 2] < 0.05 and not fleet.loop.motors_on[0]  # motors off: fell to the floor
     raw.send(7, 1, b"\x00" + struct.pack("<I", 0))  # notify stop: back to the (idle) HL commander
     time.sleep(0.05)
     assert fleet.drones[0].lowlevel is None
-    assert raw.rpc(8, 0, struct.pack("<BBff?f", 7, 0, 0.5, 0.0, False, 0.2)) == b"\x07\x00\x00\x00"
-    time.sleep(0.4)
-    assert fleet.positions()[0, 2] > 0.45
+    assert raw.rpc(8, 0, struct.pack("<BBff?f", 7, 0, 0.5, 0.0, False, 0.8)) == b"\x07\x00\x00\x00"
+    time.sleep(1.2)
+    assert fleet.positions()[0, 2] > 0.4
     raw.close()

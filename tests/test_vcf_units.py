@@ -6,6 +6,9 @@ import struct
 
 import numpy as np
 
+import pytest
+
+from learn_hil.errors import FirmwareError
 from learn_hil.vcf import crtp
 from learn_hil.vcf.drone import VirtualDrone
 from learn_hil.vcf.faults import BatteryModel
@@ -53,3 +56,30 @@ def test_crtp_codec():
     assert crtp.decode(b"\x5d\x05") == crtp.Packet(5, 1, b"\x05")  # reserved bits ignored
     assert crtp.decode(b"") is None and crtp.decode(bytes(32)) is None
     assert crtp.is_null(b"\xff") and not crtp.is_null(b"\xf0")
+
+
+def test_batched_neighbor_updates_equal_one_by_one():
+    from learn_hil.onboard.ccore import CorePolicy
+
+    one, batch = CorePolicy(3), CorePolicy(3)
+    rng = np.random.default_rng(0)
+    drones, ids = rng.integers(0, 3, 40), rng.integers(0, 20, 40)  # > 16 ids: table replacement too
+    pos, vel = rng.normal(size=(40, 3)), rng.normal(size=(40, 3))
+    for k in range(40):
+        one.neighbor_update(int(drones[k]), int(ids[k]), pos[k], vel[k], 1000)
+    batch.neighbor_update_batch(drones, ids, pos, vel, 1000)  # the same packets in one call
+    batch.neighbor_update_batch(drones[:0], ids[:0], pos[:0], vel[:0], 2000)  # nothing heard: no-op
+    state, goal = np.zeros(13), np.zeros(13)
+    state[9] = goal[9] = 1.0
+    for d in range(3):
+        assert one.neighbor_count(d) == batch.neighbor_count(d)
+        assert np.array_equal(one.step(d, state, goal, 1050)[2], batch.step(d, state, goal, 1050)[2])
+    rows = np.zeros(5, dtype=int)
+    many = CorePolicy(1)
+    many.neighbor_update_batch(rows, [1, 2, 3, 2, 1], pos[:5], vel[:5], 10)  # in order: the last wins
+    single = CorePolicy(1)
+    for k in range(5):
+        single.neighbor_update(0, [1, 2, 3, 2, 1][k], pos[k], vel[k], 10)
+    assert np.array_equal(many.step(0, state, goal, 20)[2], single.step(0, state, goal, 20)[2])
+    with pytest.raises(FirmwareError, match="drone indices"):
+        many.neighbor_update_batch([1], [2], pos[:1], vel[:1], 10)

@@ -259,6 +259,14 @@ void learnCoreNeighborUpdate(learn_ctx_t *ctx, uint8_t id, const float pos_m[3],
   ctx->nbr_updates++;
 }
 
+void learnCoreNeighborUpdateBatch(learn_ctx_t *ctxs, int32_t n_packets, const int32_t *drones,
+                                  const uint8_t *ids, const float *pos_m, const float *vel_mps,
+                                  uint32_t now_ms) {
+  for (int32_t k = 0; k < n_packets; k++) {
+    learnCoreNeighborUpdate(&ctxs[drones[k]], ids[k], &pos_m[3 * k], &vel_mps[3 * k], now_ms);
+  }
+}
+
 void learnCoreSetNeighborObs(learn_ctx_t *ctx, const float obs[LEARN_NEIGHBOR_DIM]) {
   memcpy(ctx->nbr_direct, obs, sizeof(ctx->nbr_direct));
   ctx->nbr_direct_active = 1;

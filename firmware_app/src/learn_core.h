@@ -104,6 +104,12 @@ void learnCoreSetTofFrame(learn_ctx_t *ctx, const int16_t mm[LEARN_TOF_DIM], con
 void learnCoreNeighborUpdate(learn_ctx_t *ctx, uint8_t id, const float pos_m[3], const float vel_mps[3],
                              uint32_t now_ms);
 
+/* Many broadcasts heard at the same time (host simulation): packet k (sender ids[k], pos_m and
+ * vel_mps rows 3k..3k+2) goes into ctxs[drones[k]], exactly as learnCoreNeighborUpdate. */
+void learnCoreNeighborUpdateBatch(learn_ctx_t *ctxs, int32_t n_packets, const int32_t *drones,
+                                  const uint8_t *ids, const float *pos_m, const float *vel_mps,
+                                  uint32_t now_ms);
+
 /* Own id: packets from it are never stored. */
 void learnCoreSetSelfId(learn_ctx_t *ctx, int32_t id);
 

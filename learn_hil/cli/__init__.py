@@ -18,7 +18,7 @@ from learn_hil.errors import LearnHilError
 # is skipped so the CLI keeps working while the tool grows.
 AREAS = (
     "mission", "plan", "sim", "fleet", "fly", "view", "replay", "analyze", "experiment",
-    "policy", "firmware", "train",
+    "policy", "firmware", "train", "control",
 )
 
 

@@ -42,8 +42,12 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         print_table(["metric", "value", "std"], [[c, m[c], m.get(c + "_std", "")] for c in COLUMNS])
         s = out["separations"]
         print(f"min drone-drone {s.get('drone_drone_min_m')} m; min drone-obstacle {s.get('drone_obstacle_min_m')} m")
-        print_table(["drone", "final err", "arrived", "Q-Q", "Q-O", "track mean", "rate Hz", "max gap s"],
-                    [[d, e["final_error_m"], e["arrived"], e["qq_contact"], e["qo_contact"],
+        if out.get("landing_command_t_s") is not None:
+            print(f"arrival judged at the landing command (t = {out['landing_command_t_s']:.2f} s); "
+                  f"estimate smoothed over {out['smoothing_s']} s")
+        print_table(["drone", "final err", "landed xy err", "arrived", "Q-Q", "Q-O", "track mean", "rate Hz", "max gap s"],
+                    [[d, e["final_error_m"], "-" if e.get("landed_xy_error_m") is None else e["landed_xy_error_m"],
+                      e["arrived"], e["qq_contact"], e["qo_contact"],
                       (e["tracking"] or {}).get("mean_m", "-"), e["link"].get("rate_hz", "-"),
                       e["link"].get("max_gap_s", "-")] for d, e in out["per_drone"].items()])
         if "report" in out:

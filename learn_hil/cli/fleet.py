@@ -16,7 +16,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         base_port: int = typer.Option(19850, "--base-port", help="UDP port of the first drone."),
         host: str = typer.Option("127.0.0.1", "--host", help="Address to bind."),
         controller: str = typer.Option("auto", "--controller",
-                                       help="auto | learn | sbc | tracking | kinematic"),
+                                       help="auto | learn | sbc | tracking"),
         duration_s: float = typer.Option(0.0, "--duration", help="Stop after this many seconds (0: Ctrl-C)."),
         json_out: bool = typer.Option(False, "--json", help="Print the final status as JSON."),
     ) -> None:

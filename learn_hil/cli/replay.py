@@ -17,12 +17,18 @@ def _print_openloop(rep: dict) -> None:
     impls = list(rep["verdict"])
     rows = []
     for d, e in rep["drones"].items():
-        row = [d, e["samples"]]
+        flown = e.get("flown_by")
+        row = [d, e["samples"], "-" if flown is None else " ".join(f"{k}:{c}" for k, c in flown.items()),
+               e.get("compared_rows", e["samples"])]
         for impl in impls:
             x = e[impl]
-            row += [f"{x['max_abs']:.2e}", "-" if x["first_above_tol_t_s"] is None else f"{x['first_above_tol_t_s']:.3f}"]
+            row += ["-" if not x["samples"] else f"{x['max_abs']:.2e}",
+                    "-" if x["first_above_tol_t_s"] is None else f"{x['first_above_tol_t_s']:.3f}"]
+            what_if = e.get("policy_vs_classic", {}).get(impl)
+            row.append("-" if what_if is None else f"{what_if['max_abs']:.3f}")
         rows.append(row)
-    headers = ["drone", "samples"] + [h for impl in impls for h in (f"{impl} max|d|", f"{impl} first>tol [s]")]
+    headers = ["drone", "samples", "flown by (learnInfo.mode)", "policy rows"] + [
+        h for impl in impls for h in (f"{impl} max|d|", f"{impl} first>tol [s]", f"{impl} vs classic")]
     print_table(headers, rows)
     for d, e in rep["drones"].items():
         for impl in impls:
@@ -37,6 +43,8 @@ def _print_openloop(rep: dict) -> None:
             print(f"verdict {impl}: {v['verdict'].upper()}")
             continue
         print(f"verdict {impl}: {v['verdict'].upper()} (max |d| {v['max_abs']:.2e}, tolerance {rep['tolerance']:g})")
+    if rep.get("summary"):
+        print(rep["summary"])
 
 
 def register(app: typer.Typer, bench: typer.Typer) -> None:

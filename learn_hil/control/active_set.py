@@ -76,33 +76,31 @@ def solve_active_set(
     tol_rows = tol * (1.0 + np.abs(np.where(np.isfinite(bounds), bounds, 0.0)))
     iterations = 0
     run = np.arange(n_prob)
-    slots = np.arange(3)
     while run.size and iterations < max_iter:
         iterations += 1
-        xr, rr, br = x[run], rows[run], bounds[run]
         # 1. problems without a row in hand pick the most violated one (or are optimal)
         choose = p[run] < 0
         if choose.any():
             ci = np.flatnonzero(choose)
-            viol = np.einsum("bmi,bi->bm", rr[ci], xr[ci]) - br[ci] - tol_rows[run[ci]]
+            rc = run[ci]
+            viol = np.einsum("bmi,bi->bm", rows[rc], x[rc]) - bounds[rc] - tol_rows[rc]
             j = np.argmax(viol, axis=1)
-            worst = viol[np.arange(ci.size), j]
-            done = worst <= 0.0
-            status[run[ci[done]]] = OPTIMAL
-            p[run[ci[~done]]] = j[~done]
-            u_p[run[ci[~done]]] = 0.0
-            keep = np.ones(run.size, dtype=bool)
-            keep[ci[done]] = False
-            run = run[keep]
-            if run.size == 0:
-                break
-            xr, rr, br = x[run], rows[run], bounds[run]
+            done = viol[np.arange(ci.size), j] <= 0.0
+            status[rc[done]] = OPTIMAL
+            p[rc[~done]] = j[~done]
+            u_p[rc[~done]] = 0.0
+            if done.any():
+                keep = np.ones(run.size, dtype=bool)
+                keep[ci[done]] = False
+                run = run[keep]
+                if run.size == 0:
+                    break
         nr = run.size
         idx = np.arange(nr)
-        pr, ar, kr, ur = p[run], act[run], k_act[run], u[run]
-        n_p = rr[idx, pr]  # (n, 3)
+        xr, pr, ar, kr, ur = x[run], p[run], act[run], k_act[run], u[run]
+        n_p = rows[run, pr]  # (n, 3)
         used = ar >= 0
-        a_mat = np.where(used[..., None], rr[idx[:, None], np.maximum(ar, 0)], 0.0)  # (n, 3, 3)
+        a_mat = np.where(used[..., None], rows[run[:, None], np.maximum(ar, 0)], 0.0)  # (n, 3, 3)
         gram = a_mat @ a_mat.transpose(0, 2, 1) + np.where(used, 0.0, 1.0)[:, :, None] * np.eye(3)
         r = np.linalg.solve(gram, np.einsum("bki,bi->bk", a_mat, n_p)[..., None])[..., 0]
         r = np.where(used, r, 0.0)
@@ -115,7 +113,7 @@ def solve_active_set(
         k_drop = np.argmin(ratio, axis=1)
         t1 = ratio[idx, k_drop]
         # 3. full step: until row p is met
-        v = np.einsum("bi,bi->b", n_p, xr[idx]) - br[idx, pr]
+        v = np.einsum("bi,bi->b", n_p, xr) - bounds[run, pr]
         t2 = np.where(dependent, np.inf, np.maximum(v, 0.0) / np.where(dependent, 1.0, zz))
         infeasible = dependent & ~np.isfinite(t1)
         if infeasible.any():
@@ -152,7 +150,6 @@ def solve_active_set(
     has = act >= 0
     bi = np.broadcast_to(np.arange(n_prob)[:, None], act.shape)
     mult[bi[has], act[has]] = u[has]
-    del slots
     return x, status, mult, iterations
 
 
@@ -177,13 +174,25 @@ class ActiveSetQP:
         self, a_des: np.ndarray, g: np.ndarray, b: np.ndarray, active: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """a_des (B, 3), g (B, m, 3), b (B, m), active (B, m) bool -> (a (B, 3), feasible (B,) bool)."""
-        x, status, _, iterations = solve_active_set(a_des, g, b, active, self.box)
-        feasible = status == OPTIMAL
+        a_des = np.asarray(a_des, dtype=float)
+        x = np.clip(a_des, -self.box, self.box)
+        feasible = np.ones(len(a_des), dtype=bool)
+        self.last_iterations = self.last_infeasible = self.last_unfinished = 0
+        self.last_status = "screened"
+        # the clipped a_des meeting every row is the optimum (what the method's first step checks)
+        slack = np.einsum("bmi,bi->bm", g, x) - b
+        hard = np.flatnonzero(np.any(active & (slack > 0.0), axis=1))
+        if hard.size == 0:
+            return x, feasible
+        xh, status, _, iterations = solve_active_set(a_des[hard], g[hard], b[hard], active[hard], self.box)
+        ok = status == OPTIMAL
         unfinished = status == UNFINISHED
         if unfinished.any():
-            slack = np.einsum("bmi,bi->bm", g, x) - b
-            ok = np.all(~active | (slack <= 1e-6), axis=1) & np.all(np.abs(x) <= self.box + 1e-6, axis=1)
-            feasible |= unfinished & ok
+            slack_h = np.einsum("bmi,bi->bm", g[hard], xh) - b[hard]
+            met = np.all(~active[hard] | (slack_h <= 1e-6), axis=1) & np.all(np.abs(xh) <= self.box + 1e-6, axis=1)
+            ok |= unfinished & met
+        x[hard] = xh
+        feasible[hard] = ok
         self.last_iterations = iterations
         self.last_infeasible = int(np.sum(status == INFEASIBLE))
         self.last_unfinished = int(unfinished.sum())

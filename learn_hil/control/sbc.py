@@ -18,7 +18,8 @@ and its neighbor the rest, so each drone solves its own 3-variable QP.
   budget), horizontal distance, D = D_s / 2 + r_k; those whose surface is within range.
 - Walls, floor, ceiling: half-spaces with the same h (no curvature term), D = D_s / 2.
 
-QP: minimise |a - a_des|^2 s.t. those rows and the box |a_k| <= alpha_max (OSQP, see `qp.py`).
+QP: minimise |a - a_des|^2 s.t. those rows and the box |a_k| <= alpha_max, solved exactly by a
+vectorised dual active-set method (`active_set.py`, the default) or by OSQP (`qp.py`, the reference).
 When a drone's QP is infeasible it falls back to its last safe acceleration and the event is
 counted (`SafetyFilter.infeasible_count`).
 """
@@ -29,7 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from learn_hil.control.active_set import ActiveSetQP
 from learn_hil.control.qp import BatchOSQP, PerDroneOSQP
+from learn_hil.errors import SimulationError
 
 N_WALL_ROWS = 6  # -x, +x, -y, +y walls, floor, ceiling
 
@@ -205,18 +208,18 @@ def all_rows(
 class SafetyFilter:
     """The SBC QP for B drones with the last-safe fallback and infeasibility counters.
 
-    solver "osqp-batch" (default: one block-diagonal OSQP problem) or "osqp" (one OSQP object per
-    drone); `screen` lets drones whose box-clipped a_des already meets every row skip OSQP (that
-    point is the QP's exact optimum)."""
+    solver "active-set" (default: exact, vectorised over all drones, `active_set.py`), "osqp-batch"
+    (one block-diagonal OSQP problem) or "osqp" (one OSQP object per drone); `screen` lets drones
+    whose box-clipped a_des already meets every row skip OSQP (that point is the QP's exact optimum)."""
 
     def __init__(
-        self, n_drones: int, config: SBCConfig | None = None, *, solver: str = "osqp-batch", screen: bool = True
+        self, n_drones: int, config: SBCConfig | None = None, *, solver: str = "active-set", screen: bool = True
     ) -> None:
         self.config = config or SBCConfig()
         self.n_drones = n_drones
-        solvers = {"osqp-batch": BatchOSQP, "osqp": PerDroneOSQP}
+        solvers = {"active-set": ActiveSetQP, "osqp-batch": BatchOSQP, "osqp": PerDroneOSQP}
         if solver not in solvers:
-            raise ValueError(f"SBC solver {solver!r}: expected one of {sorted(solvers)}")
+            raise SimulationError(f"SBC solver {solver!r}: expected one of {sorted(solvers)}")
         self.solver_name = solver
         self._qp = solvers[solver](n_drones, self.config.n_rows, self.config.alpha_max_mps2, screen=screen)
         self.reset()

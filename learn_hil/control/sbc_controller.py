@@ -65,7 +65,7 @@ class SBCController:
         kp_per_s2: float = KP_POS_PER_S2,
         kd_per_s: float = KD_VEL_PER_S,
         gains: AttitudeGains | None = None,
-        solver: str = "osqp-batch",
+        solver: str = "active-set",
     ) -> None:
         self.config = config or SBCConfig()
         self.kp_per_s2 = kp_per_s2
@@ -131,7 +131,8 @@ class SingleDroneSBC:
     """The SBC for one drone that knows only its own state and the neighbors it heard.
 
     obstacles: the mission's cylinders (or an (O, 3) array of x, y, r); room_size_m (3,).
-    One small warm-started OSQP problem; `infeasible_count` counts its fallbacks.
+    solver as in `SafetyFilter` ("active-set" default; "osqp": one small warm-started OSQP
+    problem); `infeasible_count` counts its fallbacks.
     """
 
     def __init__(
@@ -144,6 +145,7 @@ class SingleDroneSBC:
         gains: AttitudeGains | None = None,
         kp_per_s2: float = KP_POS_PER_S2,
         kd_per_s: float = KD_VEL_PER_S,
+        solver: str = "active-set",
     ) -> None:
         self.config = config or SBCConfig()
         self.room_size_m = np.asarray(room_size_m, dtype=float)
@@ -152,7 +154,7 @@ class SingleDroneSBC:
         self.gains = gains or AttitudeGains()
         self.kp_per_s2 = kp_per_s2
         self.kd_per_s = kd_per_s
-        self.filter = SafetyFilter(1, self.config, solver="osqp")
+        self.filter = SafetyFilter(1, self.config, solver=solver)
 
     @property
     def infeasible_count(self) -> int:

@@ -28,7 +28,7 @@ from learn_hil.fleet.logblocks import (
 )
 from learn_hil.fleet.preflight import check_drone, expected_policy_hash, flight_params, set_params
 from learn_hil.fleet.progress import Progress
-from learn_hil.fleet.recording import Clock, open_recorder
+from learn_hil.fleet.recording import Clock, log_path, onboard_metadata, open_recorder
 from learn_hil.fleet.state import DroneState
 from learn_hil.fleet.upload import pack_trajectory, upload_trajectory
 
@@ -275,6 +275,10 @@ class _Flight:
         m = self.mission
         if self.guard.abort.is_set():
             return "aborted", f"{self.guard.reason} (before take-off; nothing moved)"
+        # cflib sends a zero setpoint when it closes a link, which stops a drone's motors for 2 s; a
+        # drone reconnected within those 2 s ignores the high-level commander until told that the
+        # low-level setpoint stream has ended.
+        self.command_all(lambda s: s.link.cf.commander.send_notify_setpoint_stop())
         self.command_all(lambda s: s.link.cf.supervisor.send_arming_request(True))
         for s in self.states:
             s.phase = "armed"
@@ -376,18 +380,29 @@ def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs",
     outcome, reason = "failed", ""
     safety = mission.safety
     with open_backend(mission, resolved, faults=faults, base_port=base_port) as target:
-        recorder = open_recorder(out_dir, mission, trajectories=trajectories, backend=resolved,
-                                 policy_hash=exp_hash, viewer=viewer)
+        path = log_path(out_dir, mission)
+        recorder = None
+
+        def open_rec(extra: dict[str, str] | None = None):
+            nonlocal recorder
+            if recorder is None:
+                recorder = open_recorder(out_dir, mission, trajectories=trajectories, backend=resolved,
+                                         policy_hash=exp_hash, viewer=viewer, path=path, extra_metadata=extra)
+            return recorder
+
         guard = sf.SafetyGuard()
         links = []
         try:
             with guard:
-                show.message(f"{mission.name}: {len(mission.fleet)} drones, backend {resolved}, log {recorder.path}")
+                show.message(f"{mission.name}: {len(mission.fleet)} drones, backend {resolved}, log {path}")
                 t0 = time.monotonic()
                 links = connect_all(target.uris, names=[d.name for d in mission.fleet],
                                     ids=[d.id for d in mission.fleet], timeout_s=safety.connect_timeout_s,
                                     cache_dir=cache_dir)
                 timings["connect_s"] = time.monotonic() - t0
+                params = flight_params(mission)
+                # the recording knows the onboard params replay needs (read in the connect sweep)
+                open_rec(onboard_metadata(links, params))
                 states = [DroneState(link, d) for link, d in zip(links, mission.fleet, strict=True)]
                 flight = _Flight(mission, states, trajectories, recorder, guard, show, clock)
                 flight.event("info", f"connected {len(links)} drones in {timings['connect_s']:.2f} s ({resolved})")
@@ -401,7 +416,6 @@ def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs",
                 t0 = time.monotonic()
                 run_parallel(states, lambda s: s.start_logging(plan, safety.reply_timeout_s),
                              timeout_s=safety.reply_timeout_s, what="log start")
-                params = flight_params(mission)
                 run_parallel(states, lambda s: set_params(s, params, safety.reply_timeout_s),
                              timeout_s=safety.reply_timeout_s * (len(params) + 1), what="params")
                 checks = run_parallel(states, lambda s: check_drone(s, mission, exp_hash,
@@ -433,13 +447,15 @@ def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs",
             if flight is not None:
                 flight.event("error", str(exc))
             else:
-                recorder.add_event(clock(), "error", str(exc), None)
+                open_rec().add_event(clock(), "error", str(exc), None)
             raise
         finally:
-            if flight is not None:
-                flight.flush_samples(final=True)
-            close_all(links)
-            recorder.close()
+            try:
+                if flight is not None:
+                    flight.flush_samples(final=True)
+                close_all(links)
+            finally:
+                open_rec().close()
     summary = FlightSummary(
         mission=mission.name, backend=resolved, outcome=outcome, reason=reason,
         log_path=str(recorder.path), duration_s=clock(), drones=_summaries(flight, states, mission),

@@ -37,6 +37,7 @@ _SIGNATURES = {
     "learnCoreSetTofFrame": (None, [_P, _P, _P]),
     "learnCoreSetTofMeters": (None, [_P, _P]),
     "learnCoreNeighborUpdate": (None, [_P, _U8, _P, _P, _U32]),
+    "learnCoreNeighborUpdateBatch": (None, [_P, _I32, _P, _P, _P, _P, _U32]),
     "learnCoreSetNeighborObs": (None, [_P, _P]),
     "learnCoreSetSelfId": (None, [_P, _I32]),
     "learnCoreStep": (_U8, [_P, _P, _P, _U32, _P, _P]),
@@ -175,6 +176,26 @@ class CorePolicy:
         vel = _f32(vel_mps, 3, "vel_mps")
         self._lib.learnCoreNeighborUpdate(self._c(drone), int(neighbor_id) & 0xFF, _ptr(pos), _ptr(vel),
                                           int(now_ms) & 0xFFFFFFFF)
+
+    def neighbor_update_batch(self, drones, neighbor_ids, pos_m, vel_mps, now_ms: int) -> None:
+        """P2P packets heard at `now_ms` in one C call: packet k of `neighbor_ids[k]` (world
+        position pos_m[k], velocity vel_mps[k]) into drone `drones[k]`'s table, in order.
+
+        drones, neighbor_ids (P,) ints; pos_m, vel_mps (P, 3). Same effect as P calls of
+        `neighbor_update`."""
+        rows = np.ascontiguousarray(np.asarray(drones).reshape(-1), dtype=np.int32)
+        n = rows.size
+        if n == 0:
+            return
+        if rows.min() < 0 or rows.max() >= self.n_drones:
+            raise FirmwareError(f"drone indices must be in 0..{self.n_drones - 1}, got {rows.min()}..{rows.max()}")
+        ids = np.ascontiguousarray(np.asarray(neighbor_ids).reshape(-1).astype(np.int64) & 0xFF, dtype=np.uint8)
+        if ids.size != n:
+            raise FirmwareError(f"neighbor_ids: expected {n} values, got {ids.size}")
+        pos = _f32(pos_m, 3 * n, "pos_m")
+        vel = _f32(vel_mps, 3 * n, "vel_mps")
+        self._lib.learnCoreNeighborUpdateBatch(self._base, n, _ptr(rows), _ptr(ids), _ptr(pos), _ptr(vel),
+                                               int(now_ms) & 0xFFFFFFFF)
 
     def set_neighbor_obs(self, drone: int, neighbor_obs12) -> None:
         """Feed the neighbor observation (12,) directly (simulator table, replay of learnNbr)."""

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from learn_hil import wire
 from learn_hil.errors import LearnHilError, PolicyError
 from learn_hil.replay.compare import MATCH_TOL, divergence
 from learn_hil.replay.inputs import DroneInputs, drone_inputs, missing_columns
@@ -69,7 +70,7 @@ def recording_params(recording) -> dict:
             return default
 
     return {"thrust_offset": num("thrust_offset", 0.0), "tof_alpha": num("tof_alpha", 1.0),
-            "stale_ms": num("stale_ms", DEFAULT_STALE_MS, int)}
+            "stale_ms": num("stale_ms", DEFAULT_STALE_MS, lambda v: int(round(float(v))))}
 
 
 def replay_inputs(recording, params: dict) -> tuple[list[DroneInputs], dict[int, str]]:
@@ -120,28 +121,94 @@ def replay_recording(path_or_recording, policy: str | Path | None = None, *,
         t0 = time.perf_counter()
         outputs["c"] = replay_c(lambda m: CorePolicy(m, weights=actor), inputs, **params)
         report["timing"]["c_s"] = time.perf_counter() - t0
+    flown_by_policy = False
     for d, inp in enumerate(inputs):
         entry: dict = {"samples": len(inp), "dropped_rows": inp.dropped_rows,
                        "t_range_s": [float(inp.t_s[0]), float(inp.t_s[-1])] if len(inp) else None}
+        policy_rows, classic_rows, entry["flown_by"] = split_rows(inp)
+        entry["compared_rows"] = int(policy_rows.sum())
+        flown_by_policy |= bool(policy_rows.any())
         recorded = {"thrust": inp.thrust, "attention": inp.attention}
         for impl, outs in outputs.items():
-            div = divergence(inp.t_s, recorded, outs[d], top_k=top_k, tol=tol)
+            div = divergence(inp.t_s[policy_rows], _rows(recorded, policy_rows), _rows(outs[d], policy_rows),
+                             top_k=top_k, tol=tol)
             if inp.mode is not None:
-                div["mode_mismatches"] = int(np.sum(outs[d]["mode"] != inp.mode))
+                div["mode_mismatches"] = int(np.sum(outs[d]["mode"][policy_rows] != inp.mode[policy_rows]))
             entry[impl] = div
+            if classic_rows.any():  # what the policy would have done where the classical controller flew
+                what_if = divergence(inp.t_s[classic_rows], {"thrust": inp.thrust[classic_rows]},
+                                     _rows(outs[d], classic_rows), top_k=3, tol=tol,
+                                     series_points=50)
+                entry.setdefault("policy_vs_classic", {})[impl] = {
+                    "rows": int(classic_rows.sum()), "max_abs": what_if["max_abs"],
+                    "mean_abs": what_if["thrust"]["mean_abs"] if what_if["thrust"] else None,
+                    "largest": what_if["largest"], "series": what_if["series"]}
         if "python" in outputs and "c" in outputs:
             cross = divergence(inp.t_s, outputs["python"][d], outputs["c"][d], top_k=3, tol=tol, series_points=0)
             entry["python_vs_c_max_abs"] = cross["max_abs"]
         if keep_outputs:
             entry["outputs"] = {impl: outs[d] for impl, outs in outputs.items()}
         report["drones"][str(inp.drone_id)] = entry
+    report["flown_by_policy"] = flown_by_policy if inputs else None
     verdicts = {}
     for impl in implementations:
-        if not inputs:  # nothing replayable (e.g. `sim --record` logs no policy inputs)
+        if not inputs:  # nothing replayable (a recording without the policy inputs)
             verdicts[impl] = {"max_abs": None, "verdict": "no replayable drone"}
+            continue
+        if not flown_by_policy:
+            what_if = [e["policy_vs_classic"][impl]["max_abs"] for e in report["drones"].values()
+                       if impl in e.get("policy_vs_classic", {})]
+            verdicts[impl] = {"max_abs": None, "verdict": "not flown by the policy",
+                              "policy_vs_classic_max_abs": max(what_if, default=None)}
             continue
         worst = max((e[impl]["max_abs"] for e in report["drones"].values()), default=0.0)
         verdicts[impl] = {"max_abs": worst, "verdict": "match" if worst <= tol else "diverged"}
     report["verdict"] = verdicts
     report["match"] = bool(verdicts) and all(v["verdict"] == "match" for v in verdicts.values())
+    report["summary"] = summary_line(report)
     return report
+
+
+POLICY_MODES = (wire.MODE_LEARN, wire.MODE_STALE_HOLD)
+MODE_NAMES = {wire.MODE_IDLE: "idle", wire.MODE_LEARN: "learn", wire.MODE_CLASSIC: "classic",
+              wire.MODE_STALE_HOLD: "stale_hold", wire.MODE_EMERGENCY: "emergency"}
+
+
+def split_rows(inp: DroneInputs) -> tuple[np.ndarray, np.ndarray, dict[str, int] | None]:
+    """(rows the policy flew (n,) bool, rows the classical controller flew (n,) bool, counts by mode).
+
+    From the recorded learnInfo.mode: LEARN and STALE_HOLD rows carry the policy's thrusts (parity
+    is checked there), CLASSIC rows the classical controller's (SBC / PID), IDLE and EMERGENCY
+    rows motors off. Without a mode column every row is compared.
+    """
+    n = len(inp)
+    if inp.mode is None:
+        return np.ones(n, bool), np.zeros(n, bool), None
+    counts = {MODE_NAMES.get(int(m), f"mode{int(m)}"): int(c) for m, c in zip(*np.unique(inp.mode, return_counts=True),
+                                                                           strict=True)}
+    return np.isin(inp.mode, POLICY_MODES), inp.mode == wire.MODE_CLASSIC, counts
+
+
+def _rows(outs: dict[str, np.ndarray], rows: np.ndarray) -> dict[str, np.ndarray]:
+    return {k: v[rows] for k, v in outs.items() if k in ("thrust", "attention")}
+
+
+def summary_line(report: dict) -> str:
+    """One sentence: who flew, and what the replay says."""
+    if not report["drones"]:
+        return "no replayable drone: the recording lacks the policy inputs (" + \
+            "; ".join(f"drone {d}: {why}" for d, why in report["skipped"].items()) + ")"
+    counts: dict[str, int] = {}
+    for e in report["drones"].values():
+        for k, c in (e.get("flown_by") or {}).items():
+            counts[k] = counts.get(k, 0) + c
+    total = sum(counts.values())
+    who = ", ".join(f"{k} {c}/{total} rows" for k, c in sorted(counts.items(), key=lambda kv: -kv[1]))
+    if report.get("flown_by_policy") is False:
+        worst = max((v.get("policy_vs_classic_max_abs") or 0.0) for v in report["verdict"].values())
+        return (f"NOT flown by the policy: learnInfo.mode says {who}; the recorded thrusts came from the classical "
+                f"controller (stabilizer.controller / no policy onboard), so there is no parity to check. "
+                f"The policy was replayed on the recorded observations anyway: it differs from the classical "
+                f"controller's thrusts by up to {worst:.3f} (what-if, not an error).")
+    verdict = "MATCH" if report["match"] else "DIVERGED"
+    return f"flown by the policy ({who or 'mode not recorded: every row compared'}); parity on those rows: {verdict}"

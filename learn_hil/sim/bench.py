@@ -8,6 +8,9 @@ without ToF, collisions or radio (so the ratio understates the real gain).
 
 Real-time factor = simulated seconds / wall seconds for the whole batch (one world's time);
 `world_rtf` = worlds x simulated seconds / wall second (aggregate throughput of a batch).
+Ratios (`speedup_vs_loop`) are physics steps per second of all W x N drones against the loop
+integrating the same W x N drones, both measured in the same run; best of `repeats` short runs
+(with the median alongside), since the machine is shared.
 """
 
 from __future__ import annotations
@@ -78,18 +81,35 @@ def simulator_rates(n_worlds: int, n_drones: int, control_steps: int = 300, seed
             * n_drones / elapsed}
 
 
-def run_bench(control_steps: int = 300) -> dict:
-    """The four configurations of the issue, each with its Python-loop baseline (same drone count)."""
+def run_bench(control_steps: int = 300, repeats: int = 5) -> dict:
+    """The four configurations of the issue, each with its Python-loop baseline (same drone count).
+
+    Each configuration is measured `repeats` times (short runs, the machine is shared): the row
+    holds the best run's numbers, plus `rtf_median` / `world_rtf_median` and the loop's best.
+    For 64 x 8 both readings of the goal are reported: `world_rtf` (64 worlds x simulated
+    seconds per wall second, the aggregate throughput) and the plain `rtf` of the batch.
+    """
+    import statistics
+
     rows = []
     for w, n in ((1, 1), (1, 8), (1, 24), (64, 8)):
-        vec = simulator_rates(w, n, control_steps)
+        runs = [simulator_rates(w, n, control_steps) for _ in range(max(1, repeats))]
+        vec = dict(max(runs, key=lambda r: r["rtf"]))
+        vec["repeats"] = len(runs)
+        vec["rtf_median"] = statistics.median(r["rtf"] for r in runs)
+        vec["world_rtf_median"] = statistics.median(r["world_rtf"] for r in runs)
         base_drones = w * n
-        base_steps = max(10, int(4000 / base_drones))
-        loop = python_loop_steps_per_s(base_drones, base_steps)
+        base_steps = max(20, int(4000 / base_drones))
+        loop = max(python_loop_steps_per_s(base_drones, base_steps) for _ in range(max(1, min(3, repeats))))
         vec["loop_physics_steps_per_s"] = loop
         vec["loop_rtf"] = loop * 0.005
         vec["speedup_vs_loop"] = vec["physics_steps_per_s"] / loop
         rows.append(vec)
-    goals = {"24 drones one world rtf >= 50": rows[2]["rtf"] >= 50.0,
-             "64x8 world_rtf >= 1000": rows[3]["world_rtf"] >= 1000.0}
+    r24, r64 = rows[2], rows[3]
+    goals = {
+        f"24 drones one world rtf >= 50 (best {r24['rtf']:.1f}, median {r24['rtf_median']:.1f})": r24["rtf"] >= 50.0,
+        f"64x8 world_rtf = 64 x sim s / wall s >= 1000 (best {r64['world_rtf']:.0f}, "
+        f"median {r64['world_rtf_median']:.0f})": r64["world_rtf"] >= 1000.0,
+        f"64x8 plain batch rtf >= 1000 (best {r64['rtf']:.1f})": r64["rtf"] >= 1000.0,
+    }
     return {"rows": rows, "goals": goals}

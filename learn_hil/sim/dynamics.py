@@ -304,7 +304,7 @@ def rotation_to_quat_xyzw(rot: np.ndarray) -> np.ndarray:
     np.sqrt(q, out=q)
     np.copysign(q[:, :3], lin[:, 4:], out=q[:, :3])  # signs from the off-diagonal terms (w >= 0)
     q /= np.sqrt(np.einsum("bi,bi->b", q, q))[:, None]  # (the factor 0.5 cancels here)
-    return q.reshape(lead + (4,))
+    return np.ascontiguousarray(q).reshape(lead + (4,))
 
 
 def quat_xyzw_to_rotation(q: np.ndarray) -> np.ndarray:

@@ -13,14 +13,15 @@ Modules, one idea each:
     logging     log blocks (limits, errnos) and the 10 ms scheduler
     params      param table: read / write echo / misc (set by name, defaults, push)
     memory      the 4096-byte trajectory memory (0x12)
-    poly        planner polynomials: go-to, time scale, reverse, relative shift
-    hlcommander high-level commander (takeoff, land, go_to, trajectories, spiral, stop)
+    hlcommander high-level commander (takeoff, land, go_to, trajectories, spiral, stop) on
+                learn_hil.trajectory (PiecewisePolynomial, TrajectoryBatch, onboard_planner)
     supervisor  arming, emergency stop (both paths) and its watchdog, state bitfield
     faults      fault state and the battery model
     drone       one virtual drone: protocol dispatch + onboard state + log snapshot
     server      ONE protocol thread serving every drone's UDP socket (replies before log data)
     loop        the real-time 100 Hz onboard loop of all drones (deadline-miss counting)
-    world       the kinematic stand-in world; simworld: the real Simulator + C core / SBC
+    flight      what a flight controller hands the loop (FlightOut)
+    simworld    the real Simulator + the onboard controllers (C core at learn.ctrlHz / SBC)
     fleet       VirtualFleet; bench: `learn-hil bench vcf`; testing: cflib helpers with timeouts
 """
 

@@ -24,22 +24,23 @@ from learn_hil.vcf.loop import OnboardLoop
 from learn_hil.vcf.server import CrtpServer
 
 log = logging.getLogger(__name__)
-CONTROLLERS = ("auto", "learn", "sbc", "tracking", "kinematic")
+CONTROLLERS = ("auto", "learn", "sbc", "tracking")
 
 
 class VirtualFleet:
     """One virtual Crazyflie per mission drone, in mission fleet order, on base_port + i.
 
-    controller: "auto" (the C-core LEARN policy when a trained policy exists, else the SBC),
-    "learn", "sbc", "tracking", or "kinematic" (no dynamics: drones sit on their goal).
-    world: "auto" (the real simulator; the kinematic stand-in only if it cannot be imported),
-    "sim" (the simulator or an error) or "kinematic". faults: {drone index: {"fault": name, **kw}} applied at start (see inject).
-    start=False builds everything without starting the threads (then call `loop.step()`).
+    The world is always the real simulator (`simworld.SimWorld`). controller: "auto" (the
+    C-core LEARN policy when a trained policy exists, else the SBC), "learn", "sbc" or "tracking".
+    tof / collisions: simulate the ToF deck and contacts (off only to make protocol tests cheaper;
+    the floor needs collisions). faults: {drone index: {"fault": name, **kw}} applied at start
+    (see inject). start=False builds everything without starting the threads (then call
+    `loop.step()`).
     """
 
     def __init__(self, mission: Mission, *, base_port: int = 19850, host: str = "127.0.0.1",
                  controller: str = "auto", faults: dict[int, dict] | None = None, seed: int = 0,
-                 world: str = "auto", start: bool = True):
+                 tof: bool = True, collisions: bool = True, start: bool = True):
         if controller not in CONTROLLERS:
             raise FleetError(f"controller={controller!r}: expected one of {', '.join(CONTROLLERS)}")
         if not mission.fleet:
@@ -47,12 +48,12 @@ class VirtualFleet:
         self.mission = mission
         self.host = host
         self.base_port = base_port
+        from learn_hil.vcf.simworld import make_sim_world
+
         n = len(mission.fleet)
-        starts = np.array([d.start_m for d in mission.fleet], dtype=float)
-        yaws = np.array([d.start_yaw_rad for d in mission.fleet], dtype=float)
-        self.world, self.flight = _make_world(mission, starts, yaws, controller, world, seed)
+        self.world, self.flight = make_sim_world(mission, controller, seed, tof=tof, collisions=collisions)
         self.controller = self.flight.name
-        policy_hash = int(getattr(self.flight, "policy_hash_int", 0))
+        policy_hash = self.flight.policy_hash_int
         default_ctrl = wire.CONTROLLER_LEARN if self.flight.name == "learn" else wire.CONTROLLER_PID
         self.drones = [VirtualDrone(i, d.id, d.name, policy_hash=policy_hash, controller=default_ctrl,
                                     seed=seed * 1000 + i) for i, d in enumerate(mission.fleet)]
@@ -88,7 +89,7 @@ class VirtualFleet:
     @property
     def policy_hash(self) -> str | None:
         """Hex hash of the policy the C core flies (what learn.hash reports), None without one."""
-        return getattr(self.flight, "policy_hash", None) or None
+        return self.flight.policy_hash
 
     def set_param(self, drone_index: int, name: str, value: float) -> None:
         """Change a param on the drone side and push the new value to the client (misc 1)."""
@@ -101,13 +102,9 @@ class VirtualFleet:
         d.notify()
 
     def collisions(self) -> dict[str, list[int]]:
-        """Per-drone collision counters of the simulated world (zeros for the kinematic world)."""
-        fn = getattr(self.world, "collisions", None)
-        if fn is None:
-            z = [0] * len(self.drones)
-            return {"quad_quad": z, "quad_obstacle": z, "crashed": z}
+        """Per-drone collision counters of the simulated world."""
         with self.loop.lock:
-            return fn()
+            return self.world.collisions()
 
     def positions(self) -> np.ndarray:
         """(N, 3) true positions now."""
@@ -131,20 +128,3 @@ class VirtualFleet:
     def __exit__(self, *exc) -> None:
         self.close()
 
-
-def _make_world(mission: Mission, starts: np.ndarray, yaws: np.ndarray, controller: str, world: str,
-                seed: int):
-    from learn_hil.vcf.flight import KinematicFlight
-    from learn_hil.vcf.world import KinematicWorld
-
-    if controller == "kinematic" or world == "kinematic":
-        return KinematicWorld(starts, yaws), KinematicFlight(len(starts))
-    from learn_hil.vcf.simworld import make_sim_world
-
-    try:
-        return make_sim_world(mission, controller, seed)
-    except ImportError as exc:  # the simulator (or a controller) is not installed
-        if world == "sim":
-            raise
-        log.warning("real simulator unavailable (%s): using the kinematic stand-in world", exc)
-        return KinematicWorld(starts, yaws), KinematicFlight(len(starts))

@@ -1,8 +1,8 @@
 """The real-time onboard loop behind every server: one world, N drones, fixed 100 Hz rate.
 
 Each control step (10 ms, also the log tick): queued HL commands are applied and every drone's
-setpoint becomes its goal; the flight controller (C-core policy, SBC/tracking, or the kinematic
-stand-in) turns state + goal into rotor thrusts; the world advances; the log snapshot of each
+setpoint becomes its goal; the flight controller (C-core policy or SBC/tracking) turns state +
+goal into rotor thrusts; the world advances; the log snapshot of each
 drone is written from exactly what was consumed and produced, and due log blocks are packed.
 Deadline misses are counted; after falling > 0.25 s behind the loop re-anchors to the wall
 clock (counted as a slip) instead of racing.

@@ -6,9 +6,16 @@ their pads with motors off. A parked drone (motors off, or landing at the floor)
 rest at `PARK_Z_M` (the ground reaction the simulator has no model for: it would count any floor
 touch as a crash). A drone whose motors stop in the air falls and crashes, as it should.
 
-P2P broadcasts are the simulator's radio model (rate, latency, loss from the mission): every
-delivery (receiver, sender, estimate of the sender) is captured and handed to the onboard
-controllers, so the C core's own neighbor table is filled packet by packet.
+P2P broadcasts are the simulator's radio model (latency, loss from the mission). Its scheduler
+offers a broadcast from every drone at every control step; each sender's own `learn.nbrHz`
+(`broadcast_hz`) thins them to its own schedule with its own phase before they reach any table,
+so the simulator's tables and the C core see the honoured rate. Every delivery (receiver, sender,
+estimate of the sender) is captured and handed to the onboard controllers, so the C core's own
+neighbor table is filled packet by packet (`CorePolicy.neighbor_update_batch`).
+
+The policy runs at each drone's `learn.ctrlHz` (a divisor of the 100 Hz loop, rounded to whole
+steps): between its steps the drone holds its last thrusts, as the firmware app holds the motor
+setpoints between policy runs; ToF frames that arrive meanwhile are consumed at its next step.
 
 Flight controllers (per drone, chosen by the `stabilizer.controller` param):
     6 LEARN: the C core (`CorePolicy.step_batch`, host build of the flying code).
@@ -33,8 +40,9 @@ PARK_Z_M = 0.015  # body centre of a Crazyflie standing on the floor
 class SimWorld:
     name = "sim"
 
-    def __init__(self, mission: Mission, seed: int = 0):
+    def __init__(self, mission: Mission, seed: int = 0, *, tof: bool = True, collisions: bool = True):
         from learn_hil.sim.dynamics import RigidBodyState
+        from learn_hil.sim.radio import RadioConfig
         from learn_hil.sim.simulator import Simulator
         from learn_hil.trajectory import PiecewisePolynomial
 
@@ -43,8 +51,11 @@ class SimWorld:
             c = np.zeros((1, 4, 8))
             c[0, :3, 0], c[0, 3, 0] = d.start_m, d.start_yaw_rad
             hover[d.id] = PiecewisePolynomial(c, np.array([1.0]))
-        self.sim = Simulator(mission, seed=seed, dt_s=layout.SIM_DT_S, control_every=2,
-                             trajectories=[hover])
+        control_every = 2
+        rs = mission.radio  # offered at every control step; thinned per sender (broadcast_hz)
+        radio = RadioConfig(rate_hz=1.0 / (layout.SIM_DT_S * control_every), latency_s=rs.latency_s, loss=rs.loss)
+        self.sim = Simulator(mission, seed=seed, dt_s=layout.SIM_DT_S, control_every=control_every,
+                             radio=radio, tof=tof, collisions=collisions, trajectories=[hover])
         self.n = self.sim.n_drones
         self.ids = np.array([d.id for d in mission.fleet])
         self.params = self.sim.params
@@ -59,10 +70,18 @@ class SimWorld:
             getattr(st, f)[:] = getattr(rest, f)
         self.sim._update_sensors(first=True)
         self.packets: list[tuple[np.ndarray, np.ndarray, np.ndarray, float]] = []
+        self.broadcast_hz = np.full(self.n, float(rs.neighbor_rate_hz))  # learn.nbrHz per drone
+        rng = np.random.default_rng(seed + 7)
+        self._next_broadcast_s = rng.uniform(0.0, 1.0 / self.broadcast_hz)  # own phase per drone
+        self._offered_s = -1.0
+        self._keep = np.ones(self.n, dtype=bool)
+        self.delivered = np.zeros(self.n, dtype=int)  # packets delivered per sender (all receivers)
         table = self.sim.radio.table
         original = table.receive
 
-        def receive(mask, pos, vel, now_s):  # capture each P2P delivery for the onboard tables
+        def receive(mask, pos, vel, now_s):  # thin to each sender's rate; capture for the onboard tables
+            mask = mask & self._senders_due(now_s)[None, :]
+            self.delivered += np.count_nonzero(mask, axis=0)
             self.packets.append((mask.copy(), np.array(pos), np.array(vel), now_s))
             return original(mask, pos, vel, now_s)
 
@@ -89,6 +108,17 @@ class SimWorld:
         c = self.sim.contacts
         return {"quad_quad": c.qq_collisions[0].tolist(), "quad_obstacle": c.qo_collisions[0].tolist(),
                 "crashed": c.crashed[0].astype(int).tolist()}
+
+    def _senders_due(self, now_s: float) -> np.ndarray:
+        """(N,) senders whose own broadcast schedule (broadcast_hz, own phase) is due at now_s."""
+        if now_s != self._offered_s:  # once per offered broadcast (latency shifts all alike)
+            self._offered_s = now_s
+            period = 1.0 / np.maximum(self.broadcast_hz, 1e-3)
+            late = now_s + 1e-9 - self._next_broadcast_s
+            self._keep = late >= 0
+            self._next_broadcast_s[self._keep] += period[self._keep] * (np.floor(late[self._keep]
+                                                                                  / period[self._keep]) + 1.0)
+        return self._keep
 
     def take_packets(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, float]]:
         out, self.packets = self.packets, []
@@ -139,6 +169,10 @@ class OnboardFlight:
         self._tof_ms = np.full(self.n, -1e9)
         self.controller_codes = np.full(self.n, wire.CONTROLLER_LEARN if policy is not None else wire.CONTROLLER_PID)
         self._params_seen: list[tuple] = [()] * self.n
+        self.policy_every = np.ones(self.n, dtype=int)  # learn.ctrlHz as whole 100 Hz loop steps
+        self._tof_pending = np.zeros(self.n, dtype=bool)  # frames not yet consumed by the policy
+        self._learn_thrust = np.zeros((self.n, 4))
+        self._loop_hz = 1.0 / (world.sim.dt_s * world.sim.control_every)
         if policy is not None:
             for i, ident in enumerate(world.ids):
                 policy.set_self_id(i, int(ident))
@@ -148,6 +182,9 @@ class OnboardFlight:
         for i, d in enumerate(drones):
             p = d.params
             key = (p["learn.thrustOff"], p["learn.ablateNbr"], p["learn.tofAlpha"], p["learn.staleMs"])
+            ctrl_hz, nbr_hz = p["learn.ctrlHz"], p["learn.nbrHz"]
+            self.policy_every[i] = max(1, round(self._loop_hz / ctrl_hz)) if ctrl_hz > 0 else 1
+            self.world.broadcast_hz[i] = min(float(nbr_hz), self._loop_hz) if nbr_hz > 0 else self._loop_hz
             # the app's controller flies when selected and enabled; anything else is the classic one
             on = p["stabilizer.controller"] == wire.CONTROLLER_LEARN and p["learn.enable"] != 0
             self.controller_codes[i] = wire.CONTROLLER_LEARN if on else wire.CONTROLLER_PID
@@ -170,13 +207,7 @@ class OnboardFlight:
         if self.policy is not None:
             for mask, pos, vel, now_s in packets:
                 self._deliver(mask, pos, vel, int(round(now_s * 1000)))
-            thrust, att, nbr, modes = self.policy.step_batch(est, loop.goals, t_ms, tof_mm=world.tof_mm,
-                                                             tof_new=tof_new)
-            out.thrust[:] = thrust
-            out.attention[:] = att
-            out.neighbor_obs[:] = nbr
-            out.mode[:] = modes
-            out.nbr_count[:] = [self.policy.neighbor_count(i) for i in range(self.n)]
+            self._step_policy(loop.tick, est, loop.goals, t_ms, tof_new)
         if not use_learn.all():
             classic = self._classic(est, loop.goals)
             rows = ~use_learn
@@ -189,27 +220,35 @@ class OnboardFlight:
         return out
 
     def _deliver(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, now_ms: int) -> None:
-        """P2P packets (receiver r heard sender slot s) into the C core's neighbor tables.
-
-        Calls the C entry point with pointers into one float32 buffer (~1 us per packet instead of
-        ~20 us through `CorePolicy.neighbor_update`, which does the same with checks)."""
-        pol = self.policy
+        """P2P packets (receiver r heard sender slot s) into the C core's neighbor tables."""
         rs, ss = np.nonzero(mask)
-        if not len(rs):
-            return
-        lib, ctx = getattr(pol, "_lib", None), getattr(pol, "_c", None)
-        fn = getattr(lib, "learnCoreNeighborUpdate", None) if lib is not None else None
-        if fn is None or ctx is None:
-            for r, s in zip(rs, ss, strict=True):
-                pol.neighbor_update(int(r), int(self.world.ids[s]), pos[r, s], vel[r, s], now_ms)
-            return
-        buf = np.ascontiguousarray(np.stack([pos[rs, ss], vel[rs, ss]], axis=1), dtype=np.float32)  # (P, 2, 3)
-        base = buf.ctypes.data
-        ids = self.world.ids[ss].tolist()
-        ctxs = [ctx(int(r)) for r in rs.tolist()]
-        t = now_ms & 0xFFFFFFFF
-        for k in range(len(ctxs)):
-            fn(ctxs[k], ids[k] & 0xFF, base + 24 * k, base + 24 * k + 12, t)
+        if len(rs):
+            self.policy.neighbor_update_batch(rs, self.world.ids[ss], pos[rs, ss], vel[rs, ss], now_ms)
+
+    def _step_policy(self, tick: int, est: np.ndarray, goals: np.ndarray, t_ms: int, tof_new: np.ndarray) -> None:
+        """The C core for the drones whose learn.ctrlHz step is due; the others hold their thrusts."""
+        pol, out, world = self.policy, self.out, self.world
+        self._tof_pending |= tof_new
+        due = tick % self.policy_every == 0
+        if due.all():  # the usual case: every drone at the loop rate, one C call
+            thrust, att, nbr, modes = pol.step_batch(est, goals, t_ms, tof_mm=world.tof_mm,
+                                                     tof_new=self._tof_pending)
+            self._learn_thrust[:] = thrust
+            out.attention[:] = att
+            out.neighbor_obs[:] = nbr
+            out.mode[:] = modes
+        else:
+            for i in np.flatnonzero(due).tolist():
+                if self._tof_pending[i]:
+                    pol.set_tof_frame(i, world.tof_mm[i])
+                thrust, att, nbr = pol.step(i, est[i], goals[i], t_ms)
+                self._learn_thrust[i] = thrust
+                out.attention[i] = att
+                out.neighbor_obs[i] = nbr
+                out.mode[i] = pol.last_mode
+        self._tof_pending &= ~due
+        out.thrust[:] = self._learn_thrust
+        out.nbr_count[:] = [pol.neighbor_count(i) for i in range(self.n)]
 
     def _classic(self, est: np.ndarray, goals: np.ndarray) -> np.ndarray:
         from learn_hil.control.sbc import all_rows, nearest_obstacles
@@ -259,9 +298,9 @@ def _cylinders(world: SimWorld):
     return [Cylinder(float(x), float(y), float(rr)) for (x, y), rr, m in zip(xy, r, mask, strict=True) if m]
 
 
-def make_sim_world(mission: Mission, controller: str, seed: int):
+def make_sim_world(mission: Mission, controller: str, seed: int, *, tof: bool = True, collisions: bool = True):
     """(world, flight) for controller auto | learn | sbc | tracking."""
-    world = SimWorld(mission, seed)
+    world = SimWorld(mission, seed, tof=tof, collisions=collisions)
     policy = None
     if controller in ("auto", "learn"):
         from learn_hil.policy.checkpoint import default_checkpoint_path
