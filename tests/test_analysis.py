@@ -95,3 +95,19 @@ def test_cli_analyze(recording, tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["metrics"]["qq_collision"] == pytest.approx(2 / 3)
     assert report.is_file() and (tmp_path / "r" / "flight_plots" / "tof.png").is_file()
+
+
+def test_analyze_the_bilateral_swap_flight(bilateral_flight, tmp_path, capsys):
+    """`learn-hil analyze` on what `fly missions/bilateral_swap.yaml` leaves: arrival judged at the
+    landing command, every drone arrived without contact, plots and report written."""
+    from learn_hil.cli import main
+
+    main(["analyze", str(bilateral_flight.log_path), "--report", str(tmp_path / "r.md"), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert out["drones"] == 4 and out["landing_command_t_s"] is not None
+    assert out["metrics"]["quad_success"] == 1.0 and out["metrics"]["qq_collision"] == 0.0
+    assert 4.0 < out["metrics"]["distance_m"] < 10.0  # 4.2 m diagonal + 0.9 m climb + avoidance
+    for e in out["per_drone"].values():
+        assert e["arrived"] and e["landed_xy_error_m"] < 0.1
+    assert out["separations"]["drone_drone_min_m"] > 0.092
+    assert (tmp_path / "r.md").exists() and len(out["plots"]) >= 3

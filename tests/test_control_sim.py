@@ -116,3 +116,13 @@ def test_per_drone_sbc_with_known_neighbors_keeps_the_swap_safe():
     assert min_sep >= D_S
     assert sum(d.infeasible_count for d in drones) == 0
     assert not sim.collided.any()
+
+
+def test_osqp_reference_solver_still_flies_the_swap_and_agrees_with_active_set():
+    mission = make_mission("swap", **SWAP)
+    pos_osqp, _, sim = fly(mission, SBCController(solver="osqp-batch"), duration_s=8.0, seed=4)
+    pos_as, _, _ = fly(mission, SBCController(solver="active-set"), duration_s=8.0, seed=4)
+    assert separation(pos_osqp).min() >= D_S
+    assert sim.qq_collisions.sum() == 0
+    # same noise seed, exact vs eps-1e-4 solver: the flights stay within a few millimetres
+    assert np.abs(pos_osqp - pos_as).max() < 0.02

@@ -74,15 +74,36 @@ def test_fly_hover_mission_lands_every_drone_at_its_goal(tmp_path, capsys, monke
     _check_landed_at_goals(summary, summary["log_path"])
 
 
-def test_fly_bilateral_swap_lands_at_the_goals_without_collision(tmp_path):
-    path = MISSIONS / "bilateral_swap.yaml"
-    if not path.exists():
-        pytest.skip("missions/bilateral_swap.yaml not written yet")
-    from learn_hil.mission import load_mission
+def test_fly_bilateral_swap_lands_at_the_goals_without_collision(bilateral_flight):
+    """The session's one bilateral-swap flight (tests/conftest.py), reused by replay and analysis."""
+    _check_landed_at_goals(bilateral_flight.summary.to_dict(), bilateral_flight.summary.log_path)
 
-    summary = run_mission(load_mission(path), backend="virtual", out_dir=tmp_path, progress=False,
-                          base_port=19620, cache_dir=tmp_path / "toc")
-    _check_landed_at_goals(summary.to_dict(), summary.log_path)
+
+def test_flight_records_onboard_params_and_who_flew(bilateral_flight, ccore_hover_flight):
+    from learn_hil.telemetry import read_recording
+
+    info = read_recording(bilateral_flight.log_path).info
+    assert info["thrust_offset"] == "0.0" and info["tof_alpha"] == "1.0" and info["stale_ms"] == "500"
+    params = json.loads(info["onboard_params"])
+    assert set(params) == {"1", "2", "3", "4"} and params["1"]["stabilizer.controller"] == "6"
+    # no trained policy shipped and none named: the virtual drones carry no policy (hash 0): classic
+    who = json.loads(info["flight_controller"])
+    if bilateral_flight.summary.drones[0].policy_hash == "00000000":
+        assert set(who.values()) == {"classic"}
+    info = read_recording(ccore_hover_flight.log_path).info
+    assert json.loads(info["flight_controller"]) == {"1": "learn"}
+    assert int(json.loads(info["onboard_params"])["1"]["learn.hash"]) == int(info["policy_hash"], 16)
+
+
+def test_c_core_hover_flight_is_flown_by_the_policy(ccore_hover_flight):
+    from learn_hil import wire
+    from learn_hil.telemetry import read_recording
+
+    s = ccore_hover_flight.summary
+    assert s.drones[0].status in ("landed", "airborne") and s.drones[0].policy_hash == read_recording(
+        s.log_path).info["policy_hash"]
+    mode = read_recording(s.log_path).drones[1]["mode"]
+    assert (mode == wire.MODE_LEARN).sum() > 100
 
 
 def test_a_drone_that_stops_answering_ends_the_flight_cleanly(tmp_path):

@@ -93,7 +93,8 @@ def test_batched_equals_naive_loops(setup):
     slow = replay_python_naive(setup["actor"], inp, **params)
     assert np.abs(fast["thrust"] - slow["thrust"]).max() <= 1e-6
     assert np.array_equal(fast["mode"], slow["mode"])
-    seg = replay_c(lambda m: CorePolicy(m, weights=setup["actor"]), [inp], segments_per_drone=8, **params)[0]
+    seg = replay_c(lambda m: CorePolicy(m, weights=setup["actor"]), [inp], segments_per_drone=8, threads=4,
+                   **params)[0]  # 8 segments on 4 threads
     one = replay_c_naive(CorePolicy(1, weights=setup["actor"]), inp, **params)
     assert np.array_equal(seg["thrust"], one["thrust"])  # segmenting is exact, bit for bit
     assert np.array_equal(seg["attention"], one["attention"])
@@ -199,3 +200,56 @@ def test_cli_replay_json_and_errors(setup, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["replay", str(setup["tmp"] / "missing.mcap")])
     assert exc.value.code == 2
+
+
+def test_replay_of_the_bilateral_swap_flight(bilateral_flight, capsys):
+    """`learn-hil replay` on what `fly missions/bilateral_swap.yaml` leaves: while the fleet flies its
+    classical controller the replay says so (no parity claimed) and still compares the policy."""
+    from learn_hil.cli import main
+    from learn_hil.replay import replay_recording
+
+    rep = replay_recording(bilateral_flight.log_path)
+    assert set(rep["drones"]) == {"1", "2", "3", "4"} and not rep["skipped"]
+    for e in rep["drones"].values():
+        assert e["samples"] > 1500
+        assert sum(e["flown_by"].values()) == e["samples"]
+    if rep["flown_by_policy"]:  # a trained default policy is shipped: the C core flew
+        assert rep["match"] is True
+    else:
+        assert all(v["verdict"] == "not flown by the policy" for v in rep["verdict"].values())
+        for e in rep["drones"].values():
+            assert e["flown_by"]["classic"] > 1000 and e["compared_rows"] == 0
+            for impl in ("python", "c"):
+                assert e["policy_vs_classic"][impl]["max_abs"] > 1e-3  # what the policy would have done
+            assert e["python_vs_c_max_abs"] <= 1e-5  # both implementations agree on the what-if
+        assert "classical controller" in rep["summary"]
+    main(["replay", str(bilateral_flight.log_path)])
+    out = capsys.readouterr().out
+    assert "flown by" in out and "verdict c" in out
+
+
+def test_replay_of_a_c_core_flight_matches_in_both_implementations(ccore_hover_flight):
+    """A flight with the C core in charge (virtual fleet, real cflib log blocks) replays exactly."""
+    from learn_hil.replay import replay_recording
+
+    rep = replay_recording(ccore_hover_flight.log_path)
+    assert rep["flown_by_policy"] is True and rep["policy_matches_recording"] is True
+    e = rep["drones"]["1"]
+    assert e["compared_rows"] > 100
+    for impl in ("python", "c"):
+        assert rep["verdict"][impl]["verdict"] == "match"
+        assert e[impl]["max_abs"] <= 1e-5 and e[impl]["attention"]["max_abs"] <= 1e-5
+        assert e[impl]["mode_mismatches"] == 0
+    # through another policy the same log diverges (the comparison is not vacuous)
+    rep2 = replay_recording(ccore_hover_flight.log_path, setup_other_checkpoint(ccore_hover_flight))
+    assert rep2["verdict"]["c"]["verdict"] == "diverged"
+
+
+def setup_other_checkpoint(flight):
+    from learn_hil.policy.checkpoint import load_checkpoint, save_checkpoint
+    from learn_hil.replay.synthetic import perturbed_actor
+
+    path = flight.checkpoint.with_name("other.pt")
+    if not path.exists():
+        save_checkpoint(path, perturbed_actor(load_checkpoint(flight.checkpoint)[0]))
+    return path

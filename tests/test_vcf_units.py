@@ -5,7 +5,6 @@ from __future__ import annotations
 import struct
 
 import numpy as np
-
 import pytest
 
 from learn_hil.errors import FirmwareError

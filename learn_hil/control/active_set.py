@@ -46,8 +46,9 @@ def solve_active_set(
     """a_des (B, 3), g (B, m, 3), b (B, m), active (B, m) bool, box (scalar m/s^2).
 
     -> x (B, 3), status (B,) int8 (OPTIMAL, INFEASIBLE or UNFINISHED), multipliers (B, m + 6)
-    (box rows first, as in `_with_box`), iterations run. For an INFEASIBLE problem x is the point
-    where the conflict was found (it meets the box and the rows active there, not all rows).
+    (box rows first, as in `_with_box`), iterations run. For an INFEASIBLE problem x is only the
+    iterate where the conflict was found (it may violate any row, the box included): use a
+    fallback, as `SafetyFilter` does (last safe acceleration).
     tol: a row counts as met when n . x - b <= tol (1 + |b|).
     """
     a_des = np.asarray(a_des, dtype=float)

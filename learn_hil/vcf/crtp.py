@@ -26,6 +26,9 @@ LINK = 15
 
 NULL_HEADER = 0xFF
 
+# Error codes in replies: the firmware's errno.h (newlib) values, the same on every host.
+ENOENT, EIO, E2BIG, ENOEXEC, ENOMEM, EACCES, EBUSY, EEXIST, EINVAL = 2, 5, 7, 8, 12, 13, 16, 17, 22
+
 
 class Packet(NamedTuple):
     port: int

@@ -282,7 +282,7 @@ class VirtualDrone:
         """
         while self.pending_hl:
             data = self.pending_hl.popleft()
-            err = self.hlc.apply(data, t_s, est_pos, est_yaw, self.memory.snapshot(0, 4096))
+            err = self.hlc.apply(data, t_s, est_pos, est_yaw, self.memory.snapshot(0, len(self.memory.trajectory)))
             self.send(crtp.HIGH_LEVEL, 0, (data[:3] + bytes(3))[:3] + bytes((err,)))
             if err:
                 self.console(f"{self.name}: HL command {data[0]} failed, errno {err}\n")

@@ -31,13 +31,13 @@ from learn_hil.trajectory import (
     unpack_compressed,
     unpack_poly4d,
 )
+from learn_hil.vcf.crtp import EBUSY, EINVAL, ENOENT, ENOEXEC
 
 log = logging.getLogger(__name__)
 
 SET_GROUP_MASK, TAKEOFF, LAND, STOP, GO_TO, START_TRAJECTORY, DEFINE_TRAJECTORY = 0, 1, 2, 3, 4, 5, 6
 TAKEOFF_2, LAND_2, TAKEOFF_WITH_VELOCITY, LAND_WITH_VELOCITY, SPIRAL, GO_TO_2, START_TRAJECTORY_2 = (
     7, 8, 9, 10, 11, 12, 13)
-ENOENT, ENOEXEC, EBUSY, EINVAL = 2, 8, 16, 22
 N_TRAJECTORY_IDS = 31
 IDLE, FLYING, LANDING = "idle", "flying", "landing"
 

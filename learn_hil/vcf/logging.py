@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from learn_hil.vcf.crtp import E2BIG, EEXIST, ENOENT, ENOEXEC, ENOMEM
 from learn_hil.vcf.toc import LOG_CODE_FORMATS
 
 CMD_CREATE_BLOCK = 0
@@ -27,7 +28,6 @@ CMD_CREATE_BLOCK_V2 = 6
 CMD_APPEND_BLOCK_V2 = 7
 CMD_START_BLOCK_V2 = 8
 
-ENOENT, E2BIG, ENOEXEC, ENOMEM, EEXIST = 2, 7, 8, 12, 17
 MAX_BLOCKS = 16
 MAX_OPS = 128
 MAX_BLOCK_BYTES = 26

@@ -5,11 +5,12 @@ from __future__ import annotations
 import struct
 import threading
 
+from learn_hil.trajectory.packing import TRAJECTORY_MEMORY_BYTES
+from learn_hil.vcf.crtp import EIO
+
 MEM_TYPE_TRAJECTORY = 0x12
-TRAJECTORY_MEMORY_BYTES = 4096
 CMD_GET_NBR = 1
 CMD_GET_INFO = 2
-EIO = 5
 MAX_CHUNK = 24
 
 

@@ -12,6 +12,7 @@ import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from learn_hil.vcf.crtp import EACCES, EINVAL, ENOENT
 from learn_hil.vcf.toc import PARAM_CODE_FORMATS, PARAM_READ_ONLY, PARAM_TYPE_CODES, Toc, TocEntry
 
 MISC_SET_BY_NAME = 0
@@ -23,7 +24,6 @@ MISC_PERSISTENT_CLEAR = 5
 MISC_GET_DEFAULT_VALUE = 6
 MISC_GET_EXTENDED_TYPE_V2 = 7
 MISC_GET_DEFAULT_VALUE_V2 = 8
-ENOENT, EINVAL, EACCES = 2, 22, 13
 
 
 @dataclass

@@ -1,0 +1,66 @@
+"""Session-wide fixtures: the flights that several test files reuse (flown ONCE per session).
+
+`bilateral_flight`: `missions/bilateral_swap.yaml` flown on the virtual fleet through the real
+cflib (~20 s; the fleet flies its classical controller while no trained policy is shipped).
+`ccore_hover_flight`: a short hover flown by the C-core policy (a fresh exported actor named in
+the mission's `policy.checkpoint`), so that replay parity can be checked on a real flight log.
+Both are skipped (not failed) when the virtual fleet cannot be imported.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+MISSIONS = Path(__file__).resolve().parents[1] / "missions"
+
+
+@dataclasses.dataclass
+class FlownMission:
+    mission: object
+    summary: object  # learn_hil.fleet.FlightSummary
+    log_path: Path
+    checkpoint: Path | None = None
+
+
+def _need_fleet() -> None:
+    pytest.importorskip("learn_hil.vcf")
+    pytest.importorskip("cflib")
+
+
+@pytest.fixture(scope="session")
+def bilateral_flight(tmp_path_factory) -> FlownMission:
+    _need_fleet()
+    from learn_hil.fleet import run_mission
+    from learn_hil.mission import load_mission
+
+    path = MISSIONS / "bilateral_swap.yaml"
+    if not path.exists():
+        pytest.skip("missions/bilateral_swap.yaml not written yet")
+    tmp = tmp_path_factory.mktemp("bilateral")
+    mission = load_mission(path)
+    summary = run_mission(mission, backend="virtual", out_dir=tmp, progress=False, base_port=19620,
+                          cache_dir=tmp / "toc")
+    return FlownMission(mission, summary, Path(summary.log_path))
+
+
+@pytest.fixture(scope="session")
+def ccore_hover_flight(tmp_path_factory) -> FlownMission:
+    """hover.yaml shortened (1 s take-off, 0.3 s holds) with a fresh policy flying in the C core."""
+    _need_fleet()
+    from learn_hil.fleet import run_mission
+    from learn_hil.mission import load_mission
+    from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
+
+    tmp = tmp_path_factory.mktemp("ccore_hover")
+    ckpt = tmp / "fresh.pt"
+    save_checkpoint(ckpt, fresh_actor(7))
+    m = load_mission(MISSIONS / "hover.yaml")
+    m = dataclasses.replace(
+        m, policy=dataclasses.replace(m.policy, controller="learn", checkpoint=str(ckpt)),
+        takeoff=dataclasses.replace(m.takeoff, duration_s=1.0),
+        trajectory=dataclasses.replace(m.trajectory, hover_before_s=0.3, hover_after_s=0.3))
+    summary = run_mission(m, backend="virtual", out_dir=tmp, progress=False, base_port=19640, cache_dir=tmp / "toc")
+    return FlownMission(m, summary, Path(summary.log_path), ckpt)
