@@ -57,10 +57,13 @@ def ccore_hover_flight(tmp_path_factory) -> FlownMission:
     tmp = tmp_path_factory.mktemp("ccore_hover")
     ckpt = tmp / "fresh.pt"
     save_checkpoint(ckpt, fresh_actor(7))
-    m = load_mission(MISSIONS / "hover.yaml")
-    m = dataclasses.replace(
-        m, policy=dataclasses.replace(m.policy, controller="learn", checkpoint=str(ckpt)),
-        takeoff=dataclasses.replace(m.takeoff, duration_s=1.0),
-        trajectory=dataclasses.replace(m.trajectory, hover_before_s=0.3, hover_after_s=0.3))
+    text = (MISSIONS / "hover.yaml").read_text()
+    text = text.replace("takeoff: {height_m: 0.8, duration_s: 2.0}", "takeoff: {height_m: 0.8, duration_s: 1.0}")
+    text = text.replace("hover_before_s: 1.0, hover_after_s: 5.0", "hover_before_s: 0.3, hover_after_s: 0.3")
+    text += f"\npolicy: {{controller: learn, checkpoint: '{ckpt}'}}\n"
+    path = tmp / "hover_ccore.yaml"
+    path.write_text(text)
+    m = load_mission(path)
+    assert m.takeoff.duration_s == 1.0 and m.policy.checkpoint == str(ckpt)
     summary = run_mission(m, backend="virtual", out_dir=tmp, progress=False, base_port=19640, cache_dir=tmp / "toc")
     return FlownMission(m, summary, Path(summary.log_path), ckpt)

@@ -64,5 +64,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             print_json(result)
             return
         print_table(result["connect_headers"], result["connect_rows"])
-        if result.get("flight"):
-            print_table(list(result["flight"].keys()), [list(result["flight"].values())])
+        flights = [result[k] for k in ("flight", "flight_in_process") if result.get(k)]
+        if flights:
+            keys = [k for k in flights[0] if k in ("fleet", "drones", "packets_received", "packets_lost",
+                                                   "late_fraction", "real_time_factor", "vcf_miss_fraction",
+                                                   "vcf_real_time_factor", "vcf_mean_step_ms")]
+            print_table(keys, [[f.get(k, "-") for k in keys] for f in flights])

@@ -62,31 +62,22 @@ def simulate(mission: str, controller: str = "sbc", *, policy: Path | None = Non
     rs = missions[0].radio
     radio = RadioConfig(rate_hz=radio_rate_hz or rs.neighbor_rate_hz,
                         latency_s=rs.latency_s if radio_latency_s is None else radio_latency_s, loss=rs.loss)
+    recorder = None
+    if record is not None:
+        from learn_hil.replay.simrecord import RecordingController
+
+        ctrl = recorder = RecordingController(ctrl)
     t0 = time.perf_counter()
     result = run_closed_loop(missions, ctrl, seed=seed, duration_s=duration_s, radio=radio)
     wall = time.perf_counter() - t0
-    if record is not None:
-        _record(record, missions[0], result, ctrl)
     sim_s = result.info["duration_s"]
-    return {"mission": missions[0].name, "controller": result.controller, "trials": trials, "seed": seed,
-            "metrics": result.metrics, "info": {**result.info, "wall_s": wall, "rtf": sim_s / wall}}
+    out = {"mission": missions[0].name, "controller": result.controller, "trials": trials, "seed": seed,
+           "metrics": result.metrics, "info": {**result.info, "wall_s": wall, "rtf": sim_s / wall}}
+    if recorder is not None:
+        from learn_hil.replay.simrecord import write_recordings
 
-
-def _record(path: Path, mission, result, ctrl) -> None:
-    """Write world 0 of the run as an MCAP via the telemetry recorder."""
-    import numpy as np
-
-    from learn_hil.telemetry.recorder import FlightRecorder
-    from learn_hil.trajectory import plan_mission
-
-    trajs = plan_mission(mission)
-    with FlightRecorder(path, mission, trajectories=trajs, backend="sim",
-                        policy_hash=getattr(ctrl, "meta", {}).get("hash") if hasattr(ctrl, "meta") else None,
-                        rrd=False) as rec:
-        for i, drone in enumerate(mission.fleet):
-            t = result.t_s
-            rec.add_samples(drone.id, {"t_s": t, "pos_m": result.pos[0, i], "vel_mps": result.vel[0, i],
-                                       "thrust": np.vstack([result.thrust[0, i], result.thrust[0, i, -1:]])})
+        out["recordings"] = [str(p) for p in write_recordings(record, missions, recorder)]
+    return out
 
 
 def register(app: typer.Typer, bench: typer.Typer) -> None:
@@ -100,7 +91,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                 duration: float | None = typer.Option(None, "--duration-s",
                                                       help="episode length; default trajectory + 5 s"),
                 drones: int | None = typer.Option(None, help="drone count for scenario names"),
-                record: Path | None = typer.Option(None, help="write world 0 to this MCAP"),
+                record: Path | None = typer.Option(None, help="record to this MCAP (what each drone saw and "
+                                                    "commanded; trial k > 0 to <stem>_trialKKK.mcap)"),
                 json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
         """Fly MISSION closed loop in simulation (as fast as possible) and print the paper's metrics."""
         out = simulate(mission, controller, policy=policy, trials=trials, seed=seed, duration_s=duration,
@@ -117,6 +109,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         if "traversability" in m:
             rows.append(["traversability", m["traversability"], m["traversability_std"]])
         print_table(["metric", "mean", "std"], rows)
+        for p in out.get("recordings", []):
+            print(f"recording: {p}")
 
     @bench.command("sim")
     def bench_sim(steps: int = typer.Option(300, help="control steps per configuration"),

@@ -3,7 +3,10 @@
 - `radio`: the mission's URIs as they are (radio:// through a Crazyradio, or udp:// to a fleet
   someone else runs, e.g. `learn-hil fleet up`). Every drone needs a URI; radio:// needs a
   Crazyradio plugged in.
-- `virtual`: starts `learn_hil.vcf.VirtualFleet(mission)` in this process and flies its URIs.
+- `virtual`: starts `learn_hil.vcf.VirtualFleet(mission)` and flies its URIs: in a child process
+  by default (`learn_hil.fleet.fleetproc.ChildFleet`: the simulator and cflib get a GIL each, so
+  24 drones keep real time on 2 cores), or in this process with `fleet_process=False` (faster to
+  start; tests) or LEARN_HIL_FLEET_PROCESS=0.
 - `auto`: `radio` when the mission has radio:// URIs and a Crazyradio is present, else `virtual`.
 
 Both go through the same cflib flight loop; only this choice differs.
@@ -58,17 +61,29 @@ def resolve_backend(mission, backend: str, *, radio_present: bool | None = None)
 class FleetTarget:
     backend: str
     uris: list[str]
-    fleet: object | None = None  # the VirtualFleet when virtual
+    fleet: object | None = None  # the VirtualFleet (or its ChildFleet proxy) when virtual
 
 
 @contextlib.contextmanager
-def open_backend(mission, backend: str, *, faults=None, base_port: int | None = None) -> Iterator[FleetTarget]:
+def fleet_process_default() -> bool:
+    """Run the virtual fleet in a child process unless LEARN_HIL_FLEET_PROCESS is 0/false/no."""
+    return os.environ.get("LEARN_HIL_FLEET_PROCESS", "1").strip().lower() not in ("0", "false", "no", "off")
+
+
+@contextlib.contextmanager
+def open_backend(mission, backend: str, *, faults=None, base_port: int | None = None,
+                 fleet_process: bool | None = None) -> Iterator[FleetTarget]:
     """Context manager yielding the URIs to fly (starting and stopping the virtual fleet)."""
     if backend == "radio":
         yield FleetTarget("radio", [d.uri for d in mission.fleet])
         return
+    if fleet_process is None:
+        fleet_process = fleet_process_default()
     try:
-        from learn_hil.vcf import VirtualFleet
+        if fleet_process:
+            from learn_hil.fleet.fleetproc import ChildFleet as VirtualFleet
+        else:
+            from learn_hil.vcf import VirtualFleet
     except ImportError as exc:
         raise FleetError(f"the virtual fleet is not available ({exc})") from exc
     kwargs = {}

@@ -108,9 +108,20 @@ def _ours(uris, packed, params, cache_dir, timeout_s: float) -> float:
         close_all(links)
 
 
-def bench_connect(n: int, *, timeout_s: float = 60.0) -> dict:
-    from learn_hil.trajectory import plan_mission
+def _fleet_class(fleet_process: bool):
+    if fleet_process:
+        from learn_hil.fleet.fleetproc import ChildFleet
+
+        return ChildFleet
     from learn_hil.vcf import VirtualFleet
+
+    return VirtualFleet
+
+
+def bench_connect(n: int, *, timeout_s: float = 60.0, fleet_process: bool = True) -> dict:
+    from learn_hil.trajectory import plan_mission
+
+    VirtualFleet = _fleet_class(fleet_process)  # noqa: N806
 
     mission = grid_mission(n)
     trajs = plan_mission(mission)
@@ -125,8 +136,9 @@ def bench_connect(n: int, *, timeout_s: float = 60.0) -> dict:
             "speedup_cold": base / cold, "speedup_cached": base / warm}
 
 
-def bench_flight(n: int, fly_s: float, *, budget_packets_s: float = VIRTUAL_BUDGET_PACKETS_S) -> dict:
-    from learn_hil.vcf import VirtualFleet
+def bench_flight(n: int, fly_s: float, *, budget_packets_s: float = VIRTUAL_BUDGET_PACKETS_S,
+                 fleet_process: bool = True) -> dict:
+    VirtualFleet = _fleet_class(fleet_process)  # noqa: N806
 
     mission = grid_mission(n)
     with VirtualFleet(mission, base_port=BASE_PORT) as fleet:
@@ -168,7 +180,7 @@ def bench_flight(n: int, fly_s: float, *, budget_packets_s: float = VIRTUAL_BUDG
         expected += int(round((ts[-1] - ts[0]) / plan.period_ms)) + 1
         late += int(np.sum(np.diff(host) > 2 * plan.period_ms / 1000.0))
         rtf.append((ts[-1] - ts[0]) / 1000.0 / (host[-1] - host[0]))
-    out = {"drones": n, "log_rate_hz": plan.rate_hz, "blocks_per_drone": len(plan.blocks),
+    out = {"fleet": "child process" if fleet_process else "in process", "drones": n, "log_rate_hz": plan.rate_hz, "blocks_per_drone": len(plan.blocks),
            "packets_received": received, "packets_lost": max(0, expected - received),
            "late_fraction": late / max(1, received), "real_time_factor": float(np.median(rtf)) if rtf else float("nan")}
     if isinstance(vcf_stats, dict):
@@ -176,10 +188,14 @@ def bench_flight(n: int, fly_s: float, *, budget_packets_s: float = VIRTUAL_BUDG
     return out
 
 
-def bench_fleet(sizes: list[int], *, fly_drones: int = 24, fly_s: float = 6.0) -> dict:
+def bench_fleet(sizes: list[int], *, fly_drones: int = 24, fly_s: float = 6.0, in_process_baseline: bool = True) -> dict:
+    """Connect rows (fleet in its child process, as `fly` runs it) and the real-time flight test:
+    the fleet in a child process (as `fly`), and as the baseline of the same run in this process."""
     rows = [bench_connect(n) for n in sizes]
     headers = ["drones", "baseline_s", "cold_s", "cached_s", "speedup_cold", "speedup_cached"]
     result = {"connect": rows, "connect_headers": headers, "connect_rows": [[r[h] for h in headers] for r in rows]}
     if fly_drones:
-        result["flight"] = bench_flight(fly_drones, fly_s)
+        result["flight"] = bench_flight(fly_drones, fly_s, fleet_process=True)
+        if in_process_baseline:
+            result["flight_in_process"] = bench_flight(fly_drones, fly_s, fleet_process=False)
     return result

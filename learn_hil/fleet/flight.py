@@ -363,13 +363,14 @@ def prepare(mission, backend: str) -> tuple[str, dict, dict, tuple[str | None, s
 
 def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs", viewer: str = "none",
                 progress: bool = True, faults=None, cache_dir: str | Path | None = DEFAULT_TOC_CACHE,
-                base_port: int | None = None, on_ready=None) -> FlightSummary:
+                base_port: int | None = None, on_ready=None, fleet_process: bool | None = None) -> FlightSummary:
     """Fly `mission` and return its summary (the recording is in `summary.log_path`).
 
     Raises a LearnHilError (nothing has moved) when the mission cannot be flown: bad backend,
     plan that does not fit, a drone that does not connect or fails pre-flight.
     `on_ready(flight, target)` is called once every drone is ready to take off (tests inject
-    faults through `target.fleet`).
+    faults through `target.fleet`). `fleet_process`: virtual fleet in a child process (default,
+    see `learn_hil.fleet.backends`) or in this one (False).
     """
     resolved, trajectories, packed, (exp_hash, hash_why) = prepare(mission, backend)
     show = Progress(progress)
@@ -379,7 +380,7 @@ def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs",
     flight: _Flight | None = None
     outcome, reason = "failed", ""
     safety = mission.safety
-    with open_backend(mission, resolved, faults=faults, base_port=base_port) as target:
+    with open_backend(mission, resolved, faults=faults, base_port=base_port, fleet_process=fleet_process) as target:
         path = log_path(out_dir, mission)
         recorder = None
 
@@ -402,7 +403,10 @@ def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs",
                 timings["connect_s"] = time.monotonic() - t0
                 params = flight_params(mission)
                 # the recording knows the onboard params replay needs (read in the connect sweep)
-                open_rec(onboard_metadata(links, params))
+                meta = onboard_metadata(links, params)
+                if mission.policy.checkpoint:
+                    meta["policy_checkpoint"] = str(mission.policy.checkpoint)
+                open_rec(meta)
                 states = [DroneState(link, d) for link, d in zip(links, mission.fleet, strict=True)]
                 flight = _Flight(mission, states, trajectories, recorder, guard, show, clock)
                 flight.event("info", f"connected {len(links)} drones in {timings['connect_s']:.2f} s ({resolved})")

@@ -69,17 +69,32 @@ def neighbor_observation(self_pos: np.ndarray, self_vel: np.ndarray, nbr_pos: np
         return np.broadcast_to(_PLACEHOLDER_ROW32, (b, 6 * K)).copy(), np.zeros(b, dtype=int)
     dp = nbr_pos - self_pos[:, None, :]  # (B, S, 3)
     dist = np.sqrt(np.einsum("bsi,bsi->bs", dp, dp))
-    dist[~valid] = np.inf
+    np.copyto(dist, np.inf, where=~valid)
     if sorted_ids is None:
         sorted_ids = ids_ascending(nbr_id)
-    if sorted_ids:  # a stable sort keeps the lower slot = the lower id first among equal |dp|
+    picked = None
+    if sorted_ids and K <= 3 and s >= 12:
+        # K rounds of argmin (the first minimum = the lower slot = the lower id among equal |dp|),
+        # each taking the chosen entry out: cheaper than a sort of all S for K = 2
+        order = np.empty((b, K), dtype=np.intp)
+        picked = np.empty((b, K), dtype=bool)  # a valid entry not picked before (dist < inf)
+        rows = np.arange(b)
+        work = dist if K == 1 else dist.copy()
+        for k in range(K):
+            col = np.argmin(work, axis=1)
+            order[:, k] = col
+            flat_k = rows * s + col
+            picked[:, k] = work.reshape(-1)[flat_k] < np.inf
+            if k + 1 < K:
+                work.reshape(-1)[flat_k] = np.inf
+    elif sorted_ids:  # a stable sort keeps the lower slot = the lower id first among equal |dp|
         order = np.argsort(dist, axis=1, kind="stable")[:, :K]
     else:
         ids = np.broadcast_to(nbr_id, (b, s))
         order = np.lexsort((ids, dist), axis=-1)[:, :K]  # nearest first, ties -> lower id
     kk = order.shape[1]
     flat = order + (np.arange(b) * s)[:, None]  # (B, kk) rows of the flattened (B * S) tables
-    sel_valid = valid.reshape(-1)[flat]
+    sel_valid = picked if picked is not None else valid.reshape(-1)[flat]
     feat = np.empty((b, kk, 6))
     np.take(dp.reshape(-1, 3), flat, axis=0, out=feat[:, :, 0:3])
     np.take(np.reshape(nbr_vel, (-1, 3)), flat, axis=0, out=feat[:, :, 3:6])
@@ -122,6 +137,22 @@ class NeighborTable:
             np.copyto(self.heard_s, now_s, where=mask)
             self.valid |= mask
         return rows_any(mask)
+
+    def receive_grouped(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, now_s: float) -> np.ndarray:
+        """`receive` for G groups of R tables that all hear the same S senders (a world's broadcast).
+
+        mask (G, R, S) bool with G * R = B; pos, vel (G, S, 3) the senders' packets (not repeated
+        per receiver). Returns (B,) bool: the table changed.
+        """
+        g, r, s = mask.shape
+        flat = mask.reshape(g * r, s)
+        if s and mask.any():
+            m3 = np.repeat(mask[..., None], 3, axis=3)
+            np.copyto(self.pos.reshape(g, r, s, 3), pos[:, None], where=m3)
+            np.copyto(self.vel.reshape(g, r, s, 3), vel[:, None], where=m3)
+            np.copyto(self.heard_s, now_s, where=flat)
+            self.valid |= flat
+        return rows_any(flat)
 
     def expire(self, now_s: float) -> np.ndarray:
         """Drop entries older than the timeout; returns (B,) bool: an entry was dropped."""

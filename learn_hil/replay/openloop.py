@@ -25,7 +25,7 @@ def resolve_policy(recording, policy: str | Path | None = None):
     """(actor, hash, source, matches_recording) for replay.
 
     With `policy` that checkpoint is used. Otherwise the policy whose hash equals the recording's:
-    the mission's checkpoint, the shipped default, or a fresh actor (seed 0; H = 32, 16, 64).
+    the mission's checkpoint, the recording's `policy_checkpoint` metadata, the shipped default, or a fresh actor (seed 0; H = 32, 16, 64).
     """
     from learn_hil.policy.checkpoint import default_checkpoint_path, fresh_actor, load_checkpoint, policy_hash
 
@@ -35,9 +35,10 @@ def resolve_policy(recording, policy: str | Path | None = None):
         h = meta["hash"]
         return actor, h, str(policy), (h == want) if want else None
     candidates: list[tuple[str, object]] = []
-    ckpt = getattr(getattr(recording.mission, "policy", None), "checkpoint", None)
-    if ckpt:
-        candidates.append((str(ckpt), lambda c=ckpt: load_checkpoint(c)[0]))
+    for ckpt in (getattr(getattr(recording.mission, "policy", None), "checkpoint", None),
+                 recording.info.get("policy_checkpoint")):
+        if ckpt and str(ckpt) not in [c for c, _ in candidates]:
+            candidates.append((str(ckpt), lambda c=ckpt: load_checkpoint(c)[0]))
     default = default_checkpoint_path()
     if default is not None:
         candidates.append((str(default), lambda: load_checkpoint(default)[0]))

@@ -86,8 +86,11 @@ class Radio:
             if self.config.loss > 0:
                 heard &= self.rng.random(heard.shape) >= self.config.loss
             self.delivered_total += int(np.count_nonzero(heard))
-            got = self.table.receive(heard.reshape(self.w * self.n, self.n), np.repeat(pos, self.n, axis=0),
-                                     np.repeat(vel, self.n, axis=0), now_s)
+            if "receive" in vars(self.table):  # receive was wrapped (the virtual fleet thins and records)
+                got = self.table.receive(heard.reshape(self.w * self.n, self.n), np.repeat(pos, self.n, axis=0),
+                                         np.repeat(vel, self.n, axis=0), now_s)
+            else:  # every receiver of a world hears the same packets: no per-receiver copies
+                got = self.table.receive_grouped(heard, pos, vel, now_s)
             changed = got if changed is None else changed | got
             self._oldest_heard_s = min(self._oldest_heard_s, now_s)
         if now_s - self._oldest_heard_s > self.table.timeout_s + eps:
@@ -97,13 +100,18 @@ class Radio:
             self._oldest_heard_s = float(heard_s.min()) if heard_s.size else np.inf
         if changed is None:
             return np.zeros((self.w, self.n), dtype=bool)
-        if changed.all():
+        n_changed = int(np.count_nonzero(changed))
+        if 4 * n_changed >= 3 * changed.size:  # most rows: all at once (no gathers), keep the unchanged
             obs, count = neighbor_observation(est_pos.reshape(-1, 3), est_vel.reshape(-1, 3), self.table.pos,
                                               self.table.vel, self.table.valid, self.table.ids,
                                               ablate=self.config.ablate_neighbors, sorted_ids=self._sorted_ids)
-            self.obs.reshape(-1, layout.NEIGHBOR_DIM)[:] = obs
-            self.count.reshape(-1)[:] = count
-        elif changed.any():
+            if n_changed == changed.size:
+                self.obs.reshape(-1, layout.NEIGHBOR_DIM)[:] = obs
+                self.count.reshape(-1)[:] = count
+            else:
+                np.copyto(self.obs.reshape(-1, layout.NEIGHBOR_DIM), obs, where=changed[:, None])
+                np.copyto(self.count.reshape(-1), count, where=changed)
+        elif n_changed:
             idx = np.flatnonzero(changed)
             sub_obs, sub_count = _observe_rows(self.table, idx, est_pos.reshape(-1, 3)[idx],
                                                est_vel.reshape(-1, 3)[idx], self.config.ablate_neighbors,

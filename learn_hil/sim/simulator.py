@@ -283,25 +283,29 @@ class EstimatorNoise:
 class GoalCache:
     """Goals of every trajectory at control steps k (t = k * control_dt), evaluated in chunks.
 
-    One `TrajectoryBatch.goal` call for `chunk` steps at once (the batch tiled in time) instead of
-    one call per control step; after every trajectory ended the final goal is returned.
+    The goal is `TrajectoryBatch.goal` (the same coefficients, local times and flat-output map),
+    evaluated for `chunk` control steps at once: the piece of each trajectory is looked up for
+    the whole chunk, the coefficients are gathered once per trajectory (the piece at the chunk's
+    first step; only the few (step, trajectory) pairs that enter a later piece gather their own),
+    and the polynomials of all steps are one batched matrix product. After every trajectory
+    ended the final goal is returned.
     """
 
     def __init__(self, batch, control_dt_s: float, chunk: int | None = None):
-        from learn_hil.trajectory import TrajectoryBatch
-
         self.batch = batch
         self.control_dt_s = control_dt_s
         m = len(batch.total_s)
-        if chunk is None:  # ~2000 evaluations per call: few calls, and the gathered coefficients stay in cache
-            chunk = max(1, min(25, 2048 // m))
-        self.chunk = chunk
+        if chunk is None:  # ~16k goals per chunk: the Python overhead is spread over many steps
+            chunk = max(1, min(64, 16384 // m))
+        self.chunk = int(chunk)
         self.m = m
-        reps = (chunk,) + (1,) * (batch.dcoeffs.ndim - 1)
-        self.tiled = TrajectoryBatch(np.tile(batch.dcoeffs, reps), np.tile(batch.starts_s, (chunk, 1)),
-                                     np.tile(batch.total_s, chunk), np.tile(batch.n_pieces, chunk))
         self.end_step = int(np.ceil(np.max(batch.total_s) / control_dt_s)) + 1
         self.final = batch.goal(batch.total_s.copy())
+        p = batch.dcoeffs.shape[1]
+        self._flat_dc = batch.dcoeffs.reshape(m * p, *batch.dcoeffs.shape[2:])  # (M * P, 16, 8)
+        self._flat_starts = batch.starts_s.reshape(-1)
+        self._row_base = np.arange(m) * p
+        self._last_piece = np.asarray(batch.n_pieces) - 1
         self._first = -1
         self._block = None
 
@@ -311,6 +315,30 @@ class GoalCache:
             return self.final
         if self._block is None or not self._first <= k < self._first + self.chunk:
             self._first = k
-            t = (k + np.arange(self.chunk)) * self.control_dt_s
-            self._block = self.tiled.goal(np.repeat(t, self.m)).reshape(self.chunk, self.m, -1)
+            self._block = self.evaluate((k + np.arange(self.chunk)) * self.control_dt_s)
         return self._block[k - self._first]
+
+    def evaluate(self, t_s: np.ndarray) -> np.ndarray:
+        """Goals at the times t_s (C,) of every trajectory: (C, M, 13) (= TrajectoryBatch.goal per row)."""
+        from learn_hil.trajectory.flat import goal_from_derivatives
+
+        b = self.batch
+        c, m = len(t_s), self.m
+        t = np.minimum(np.maximum(np.asarray(t_s, dtype=float)[:, None], 0.0), b.total_s)  # (C, M)
+        idx = np.count_nonzero(b.starts_s[None] <= t[:, :, None], axis=2) - 1
+        np.clip(idx, 0, self._last_piece, out=idx)
+        flat = idx + self._row_base  # (C, M) rows of the flattened (M * P) pieces
+        local = t - self._flat_starts[flat]
+        powers = np.empty((m, b.dcoeffs.shape[-1], c))  # (M, 8, C)
+        powers[:, 0] = 1.0
+        local_t = local.T
+        for j in range(1, powers.shape[1]):
+            np.multiply(powers[:, j - 1], local_t, out=powers[:, j])
+        dc = np.take(self._flat_dc, flat[0], axis=0)  # (M, 16, 8): the pieces at the first step
+        derivs = np.matmul(dc, powers).transpose(2, 0, 1)  # (C, M, 16)
+        moved = flat != flat[0]
+        if moved.any():  # a trajectory entered its next piece within the chunk
+            ci, mi = np.nonzero(moved)
+            dcm = np.take(self._flat_dc, flat[ci, mi], axis=0)  # (n, 16, 8)
+            derivs[ci, mi] = np.matmul(dcm, powers[mi, :, ci][:, :, None])[:, :, 0]
+        return goal_from_derivatives(derivs.reshape(c, m, 4, 4))

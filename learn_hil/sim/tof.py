@@ -57,8 +57,21 @@ def cast_rays_r2(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, obstacle_xy: n
             # Misses are NaN (sqrt of a negative: behind, or the ray passes by; absent slots have
             # |e|^2 - r^2 = +inf) and np.fmin skips them. Layout (B, O, 32): reduce over O.
             e = obstacle_xy - origin_xy[:, None, :]  # (B, O, 2)
-            c = np.einsum("boi,boi->bo", e, e)
-            c -= obstacle_r2  # |e|^2 - r^2 (+inf for absent slots)
+            e2 = np.einsum("boi,boi->bo", e, e)
+            c = e2 - obstacle_r2  # |e|^2 - r^2 (+inf for absent slots)
+            if e.shape[1] > 2 and b * e.shape[1] >= 256:  # (a few drones: the gathers cost more)
+                # cull: a cylinder farther than max range + r (|e|^2 - r^2 > R^2 + 2 R r) cannot be
+                # hit before max range; keep the nearest kmax columns per drone (kmax = most in reach)
+                r = np.sqrt(np.maximum(obstacle_r2, 0.0))
+                reach = c <= max_range_m * (max_range_m + 2.0 * r)
+                kmax = int(np.count_nonzero(reach, axis=1).max())
+                if kmax == 0:
+                    return rng
+                if kmax < e.shape[1]:
+                    keep = np.argsort(~reach, axis=1, kind="stable")[:, :kmax]  # reachable first
+                    e = np.take_along_axis(e, keep[:, :, None], axis=1)
+                    c = np.take_along_axis(c, keep, axis=1)
+                    c[~np.take_along_axis(reach, keep, axis=1)] = np.inf  # padding: never hit
             proj = e @ d  # (B, O, 32): d.e
             np.sqrt(proj, out=proj)  # NaN where the centre is behind the ray ...
             np.multiply(proj, proj, out=proj)  # ... then d.e again
