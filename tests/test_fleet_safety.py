@@ -96,7 +96,7 @@ def assert_port_free(port: int, timeout_s: float = 5.0) -> None:
             return
         except OSError:
             if time.monotonic() > deadline:
-                raise AssertionError(f"udp port {port} still bound: a virtual fleet process outlived its flight")
+                raise AssertionError(f"udp port {port} still bound: a virtual fleet process outlived its flight") from None
             time.sleep(0.1)
         finally:
             s.close()

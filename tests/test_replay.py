@@ -253,3 +253,28 @@ def setup_other_checkpoint(flight):
     if not path.exists():
         save_checkpoint(path, perturbed_actor(load_checkpoint(flight.checkpoint)[0]))
     return path
+
+
+def test_sim_record_replays_exactly(tmp_path, capsys):
+    """`learn-hil sim --controller learn --record` logs what each drone saw and did, for every
+    trial (trial k > 0 in its own file), and replays through the same policy within 1e-5."""
+    from learn_hil.cli import main
+    from learn_hil.replay import replay_recording
+    from learn_hil.telemetry import read_recording
+
+    path = tmp_path / "hc.mcap"
+    main(["sim", "high-conflict", "--controller", "learn", "--duration-s", "1", "--trials", "2",
+          "--record", str(path), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert out["recordings"] == [str(path), str(tmp_path / "hc_trial001.mcap")]
+    for p in out["recordings"]:
+        rec = read_recording(p)
+        cols = rec.drones[min(rec.drones)]
+        assert {"quat_xyzw", "omega_radps", "goal", "tof_mm", "neighbor_obs", "attention", "mode"} <= set(cols)
+        assert np.all(cols["onboard_ms"] == np.arange(len(cols["t_s"])) * 10)
+        rep = replay_recording(p)
+        assert rep["match"] is True and rep["flown_by_policy"] is True
+        for e in rep["drones"].values():
+            assert e["samples"] == 100 and e["compared_rows"] == 100
+            for impl in ("python", "c"):
+                assert e[impl]["max_abs"] <= 1e-5 and e[impl]["attention"]["max_abs"] <= 1e-5

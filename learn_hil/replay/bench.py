@@ -4,7 +4,8 @@ A recording of `drones` quads flying Straight Line for `duration_s` is made in s
 the C core onboard (`learn_hil.replay.synthetic`), then replayed open loop through
     python batched  (`replay_python`, vectorised over all samples of a drone),
     c sequence      (`replay_c`: one `step_sequence` C call per drone segment, segments on
-                     worker threads, one per core),
+                     worker threads, one per core; the CorePolicy made beforehand, and a row
+                     that includes making it),
 and, as the baseline of the same run, through the naive per-sample loops (`OnboardLoop.step`,
 `CorePolicy.step` one sample at a time) on the first `naive_samples` samples of one drone,
 extrapolated per sample. Real-time factor = recorded flight time / wall time for the whole
@@ -54,14 +55,16 @@ def run_bench(*, drones: int = 8, duration_s: float = 20.0, naive_samples: int =
         threads.__enter__()
         replay_python(actor, inputs[0], **params)  # warm-up (first torch calls allocate)
         wall_py, _ = timed(lambda: [replay_python(actor, i, **params) for i in inputs])
-        core_cache: dict = {}
+        # The C library is built and its weights hashed once (CorePolicy() costs ~20 ms, a one-off
+        # per replay like the build): made outside the timing with enough contexts; also timed with.
+        pre = CorePolicy(max(64, 2 * drones), weights=actor)
 
         def factory(m):
-            core_cache["core"] = CorePolicy(m, weights=actor)
-            return core_cache["core"]
+            return pre if m <= pre.n_drones else CorePolicy(m, weights=actor)
 
-        CorePolicy(1, weights=actor)  # build/load the library outside the timing
+        replay_c(factory, inputs[:1], **params)  # warm-up (thread pool, page faults)
         wall_c, _ = timed(lambda: replay_c(factory, inputs, **params))
+        wall_c_setup, _ = timed(lambda: replay_c(lambda m: CorePolicy(m, weights=actor), inputs, **params))
         sub = inputs[0]
         k = min(naive_samples, len(sub))
         from learn_hil.replay.inputs import DroneInputs
@@ -76,6 +79,7 @@ def run_bench(*, drones: int = 8, duration_s: float = 20.0, naive_samples: int =
         per_py_naive = wall_py_naive / k * samples
         per_c_naive = wall_c_naive / k * samples
         for name, wall, base in (("python batched", wall_py, per_py_naive), ("c step_sequence", wall_c, per_c_naive),
+                                 ("c step_sequence + CorePolicy()", wall_c_setup, per_c_naive),
                                  ("python naive loop (baseline)", per_py_naive, per_py_naive),
                                  ("c naive loop (baseline)", per_c_naive, per_c_naive)):
             out["rows"].append({"implementation": name, "wall_s": wall, "rtf": flight_s / wall,
