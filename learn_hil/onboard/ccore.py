@@ -168,7 +168,8 @@ class CorePolicy:
 
     def set_tof_m(self, drone: int, tof_m: np.ndarray) -> None:
         """A new ToF frame already in metres (32,) float (the simulator's tof_m)."""
-        self._lib.learnCoreSetTofMeters(self._c(drone), _ptr(_f32(tof_m, layout.TOF_DIM, "tof_m")))
+        tof = _f32(tof_m, layout.TOF_DIM, "tof_m")  # bound: a temporary would be freed before the call
+        self._lib.learnCoreSetTofMeters(self._c(drone), _ptr(tof))
 
     def neighbor_update(self, drone: int, neighbor_id: int, pos_m, vel_mps, now_ms: int) -> None:
         """A P2P packet of `neighbor_id` (world position, velocity) into `drone`'s table."""
@@ -199,7 +200,8 @@ class CorePolicy:
 
     def set_neighbor_obs(self, drone: int, neighbor_obs12) -> None:
         """Feed the neighbor observation (12,) directly (simulator table, replay of learnNbr)."""
-        self._lib.learnCoreSetNeighborObs(self._c(drone), _ptr(_f32(neighbor_obs12, 12, "neighbor_obs12")))
+        nbr = _f32(neighbor_obs12, 12, "neighbor_obs12")  # bound: a temporary would be freed early
+        self._lib.learnCoreSetNeighborObs(self._c(drone), _ptr(nbr))
 
     # --- stepping -------------------------------------------------------------------------
     def step(self, drone: int, state13, goal13, now_ms: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -216,6 +218,9 @@ class CorePolicy:
         return thrust, attention, nbr
 
     def _rows(self, n: int, states, goals, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new):
+        """C arguments for n rows -> (args, outs, keep). `keep` holds every converted input
+        array: the caller must keep it alive until the C call returns, since `args` are bare
+        addresses (a temporary freed early would be read after it is gone)."""
         st = np.ascontiguousarray(np.asarray(states, np.float32).reshape(n, layout.STATE_DIM))
         gl = np.ascontiguousarray(np.asarray(goals, np.float32).reshape(n, layout.GOAL_DIM))
         now = np.ascontiguousarray(np.broadcast_to(np.asarray(now_ms, np.int64) & 0xFFFFFFFF, (n,))
@@ -231,9 +236,9 @@ class CorePolicy:
                                         else np.asarray(neighbor_new).reshape(n).astype(np.uint8))
         outs = (np.empty((n, layout.ACTION_DIM), np.float32), np.empty((n, layout.ATTENTION_DIM), np.float32),
                 np.empty((n, layout.NEIGHBOR_DIM), np.float32), np.empty(n, np.uint8))
-        args = (_ptr(st), _ptr(gl), _ptr(now), _ptr(tmm), _ptr(tnew), _ptr(nobs), _ptr(nnew),
-                *(_ptr(o) for o in outs))
-        return args, outs
+        keep = (st, gl, now, tmm, tnew, nobs, nnew)
+        args = (*(_ptr(a) for a in keep), *(_ptr(o) for o in outs))
+        return args, outs, keep
 
     def step_batch(self, states, goals, now_ms, *, tof_mm=None, tof_new=None, neighbor_obs=None,
                    neighbor_new=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -244,8 +249,9 @@ class CorePolicy:
         (n, 9), neighbor_obs fed (n, 12) float32 and mode (n,) uint8.
         """
         n = self.n_drones
-        args, outs = self._rows(n, states, goals, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new)
+        args, outs, keep = self._rows(n, states, goals, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new)
         self._lib.learnCoreStepBatch(self._base, n, *args)
+        del keep  # the inputs stay alive until here
         return outs
 
     def step_sequence(self, drone: int, states, goals, now_ms, *, tof_mm=None, tof_new=None, neighbor_obs=None,
@@ -256,8 +262,9 @@ class CorePolicy:
         tof_mm (T, 32) + tof_new (T,), neighbor_obs (T, 12) + neighbor_new (T,).
         """
         n = int(np.asarray(states).reshape(-1, layout.STATE_DIM).shape[0])
-        args, outs = self._rows(n, states, goals, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new)
+        args, outs, keep = self._rows(n, states, goals, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new)
         self._lib.learnCoreStepSequence(self._c(drone), n, *args)
+        del keep  # the inputs stay alive until here
         return outs
 
     # --- introspection --------------------------------------------------------------------

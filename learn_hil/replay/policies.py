@@ -137,25 +137,6 @@ def _segments(inp: DroneInputs, target: int, exact_cuts: bool) -> list[tuple[int
     return list(zip(starts.tolist(), ends.tolist(), strict=True))
 
 
-def step_sequence(core, c: int, state, goal, now_ms, tof_mm, tof_new, neighbor_obs, neighbor_new):
-    """`CorePolicy.step_sequence` for context `c`, with every input array held alive during the call.
-
-    (`CorePolicy._rows` converts now_ms and the new-frame flags into temporary arrays and passes
-    only their addresses; they can be freed before the C call runs, which other threads then
-    overwrite. Until ccore.py keeps them referenced, replay prepares the exact dtypes itself.)
-    Returns thrust (T, 4), attention (T, 9), neighbor_obs fed (T, 12) float32, mode (T,) uint8.
-    """
-    n = len(state)
-    keep = (np.ascontiguousarray(state, np.float32), np.ascontiguousarray(goal, np.float32),
-            np.ascontiguousarray(np.asarray(now_ms, np.int64) & 0xFFFFFFFF, np.uint32),
-            np.ascontiguousarray(tof_mm, np.int16), np.ascontiguousarray(tof_new, np.uint8),
-            np.ascontiguousarray(neighbor_obs, np.float32), np.ascontiguousarray(neighbor_new, np.uint8))
-    outs = (np.empty((n, layout.ACTION_DIM), np.float32), np.empty((n, layout.ATTENTION_DIM), np.float32),
-            np.empty((n, layout.NEIGHBOR_DIM), np.float32), np.empty(n, np.uint8))
-    core._lib.learnCoreStepSequence(core._c(c), n, *(a.ctypes.data for a in keep), *(o.ctypes.data for o in outs))
-    return outs
-
-
 def _segment_count(n_drones: int, threads: int) -> int:
     """Segments per drone so that every worker thread has work (1 when drones >= threads)."""
     return max(1, -(-threads // max(n_drones, 1)))
@@ -198,8 +179,8 @@ def replay_c(core_factory, inputs: list[DroneInputs], *, thrust_offset: float = 
         tof_new = inp.tof_new[a:b].copy()
         nbr_new = inp.neighbor_new[a:b].copy()
         tof_new[0] = nbr_new[0] = True
-        res = step_sequence(core, c, inp.state[a:b], inp.goal[a:b], inp.now_ms[a:b], inp.tof_mm[a:b], tof_new,
-                            inp.neighbor_obs[a:b], nbr_new)
+        res = core.step_sequence(c, inp.state[a:b], inp.goal[a:b], inp.now_ms[a:b], tof_mm=inp.tof_mm[a:b],
+                                 tof_new=tof_new, neighbor_obs=inp.neighbor_obs[a:b], neighbor_new=nbr_new)
         for key, val in zip(("thrust", "attention", "neighbor_obs", "mode"), res, strict=True):
             outs[d][key][a:b] = val
 
