@@ -12,10 +12,11 @@ Definitions (the paper's, not the reference code's), with R runs of N quads:
     velocity_mps        average speed of each quad while it travels: path length up to its arrival
                         (the last entry into the delta ball; the whole run if it never arrived)
                         divided by that time.
-    acceleration_mps2,  mean |a| and |jerk| of each quad over the same travel window, from finite
-    jerk_mps3           differences of the sampled positions after a centred moving average of
-                        `smooth_s` (0.1 s; raw 100 Hz differences are dominated by vibration),
-                        mean and std over quads.
+    acceleration_mps2,  mean |a| and |jerk| of each quad over the same travel window, from
+    jerk_mps3           Savitzky-Golay derivatives of the sampled positions (local polynomial fits
+                        over a `smooth_s` = 0.5 s window: finite differences of 100 Hz samples
+                        measure motor vibration and estimator noise, not the flight), mean and
+                        std over quads.
     traversability      T = sum_i s_i / (j N_rays r), s_i the free length of ray i (see
                         `traversability`), j quads, r = 0.046 m; averaged over runs when given.
 """
@@ -36,7 +37,7 @@ COLUMNS = ("quad_success", "overall_success", "incomplete", "qq_collision", "qo_
 def flight_metrics(positions_m: np.ndarray, goals_m: np.ndarray, qq_collided: np.ndarray,
                    qo_collided: np.ndarray, dt_s: float, *, other_collided: np.ndarray | None = None,
                    delta_m: float = SUCCESS_RADIUS_M, traversability: np.ndarray | None = None,
-                   smooth_s: float = 0.1) -> dict:
+                   smooth_s: float = 0.5) -> dict:
     """Paper metrics. positions_m (R, N, T, 3) sampled every dt_s; goals_m (R, N, 3) final goals;
     qq_collided, qo_collided (R, N) bool or counts; other_collided (R, N) (walls, floor crashes)
     also breaks success; traversability (R,) optional. Returns a dict of floats (columns, `_std`).
@@ -64,9 +65,8 @@ def flight_metrics(positions_m: np.ndarray, goals_m: np.ndarray, qq_collided: np
     travel = (step * in_window).sum(axis=2)
     travel_time = np.maximum(end_idx * dt_s, dt_s)
     velocity = travel / travel_time
-    ps = _moving_average(p, max(1, int(round(smooth_s / dt_s))))
-    acc_mean = _mean_norm_diff(ps, dt_s, 2, end_idx)
-    jerk_mean = _mean_norm_diff(ps, dt_s, 3, end_idx)
+    acc_mean = _mean_derivative_norm(p, dt_s, 2, end_idx, smooth_s)
+    jerk_mean = _mean_derivative_norm(p, dt_s, 3, end_idx, smooth_s)
     out = {
         "runs": r, "drones": n,
         "quad_success": float(success.mean()), "quad_success_std": float(success.mean(axis=1).std()),
@@ -86,27 +86,22 @@ def flight_metrics(positions_m: np.ndarray, goals_m: np.ndarray, qq_collided: np
     return out
 
 
-def _moving_average(p: np.ndarray, window: int) -> np.ndarray:
-    """Centred moving average along the time axis (2) with edge padding; window 1 = unchanged."""
-    if window <= 1 or p.shape[2] < window:
-        return p
-    lo = (window - 1) // 2
-    pad = np.concatenate([np.repeat(p[:, :, :1], lo, axis=2), p,
-                          np.repeat(p[:, :, -1:], window - 1 - lo, axis=2)], axis=2)
-    c = np.cumsum(pad, axis=2)
-    c = np.concatenate([np.zeros_like(c[:, :, :1]), c], axis=2)
-    return (c[:, :, window:] - c[:, :, :-window]) / window
+def _mean_derivative_norm(p: np.ndarray, dt_s: float, order: int, end_idx: np.ndarray,
+                          window_s: float) -> np.ndarray:
+    """Mean |d^order p / dt^order| per quad over samples before end_idx, (R, N) (nan if too short).
 
+    The derivative is a Savitzky-Golay fit of degree order + 1 over an odd window of about
+    `window_s` (at least degree + 2 samples)."""
+    from scipy.signal import savgol_filter
 
-def _mean_norm_diff(p: np.ndarray, dt_s: float, order: int, end_idx: np.ndarray) -> np.ndarray:
-    """Mean |d^order p / dt^order| per quad over samples before end_idx, (R, N) (nan if too short)."""
     t_len = p.shape[2]
-    if t_len <= order:
+    degree = order + 1
+    window = max(int(round(window_s / dt_s)) | 1, degree + 2 if degree % 2 else degree + 1)
+    if t_len < window:
         return np.full(p.shape[:2], np.nan)
-    d = np.diff(p, n=order, axis=2) / dt_s**order
-    mag = np.linalg.norm(d, axis=-1)  # (R, N, T - order)
-    idx = np.arange(t_len - order)
-    w = idx[None, None, :] < (end_idx[..., None] - order + 1)
+    d = savgol_filter(p, window, degree, deriv=order, delta=dt_s, axis=2, mode="interp")
+    mag = np.linalg.norm(d, axis=-1)  # (R, N, T)
+    w = np.arange(t_len)[None, None, :] < end_idx[..., None]
     cnt = w.sum(axis=2)
     return np.where(cnt > 0, (mag * w).sum(axis=2) / np.maximum(cnt, 1), np.nan)
 
