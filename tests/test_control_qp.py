@@ -89,7 +89,8 @@ def test_inactive_rows_are_ignored_and_no_rows_means_box_clip():
 
 
 def test_safety_filter_falls_back_to_last_safe_acceleration_and_counts():
-    filt = SafetyFilter(2, SBCConfig(max_obstacles=0, neighbor_k=1))
+    # row 0 is a neighbor row: pin the reference behaviour (no relaxation; test_control_relax covers it)
+    filt = SafetyFilter(2, SBCConfig(max_obstacles=0, neighbor_k=1, relax_neighbors_when_infeasible=False))
     m = filt.config.n_rows
     g = np.zeros((2, m, 3))
     g[:, 0] = [-1.0, 0.0, 0.0]  # -a_x <= b  ->  a_x >= -b

@@ -107,7 +107,8 @@ def solve_active_set(
         r = np.where(used, r, 0.0)
         z = n_p - np.einsum("bki,bk->bi", a_mat, r)
         zz = np.einsum("bi,bi->b", z, z)
-        dependent = zz < _DEPENDENT
+        # three active normals span R^3: n_p is in their span (z is round-off only)
+        dependent = (zz < _DEPENDENT) | (kr >= 3)
         # 2. partial step: the first active multiplier to reach zero
         shrink = used & (r > 1e-12)
         ratio = np.where(shrink, ur / np.where(shrink, r, 1.0), np.inf)

@@ -20,8 +20,13 @@ and its neighbor the rest, so each drone solves its own 3-variable QP.
 
 QP: minimise |a - a_des|^2 s.t. those rows and the box |a_k| <= alpha_max, solved exactly by a
 vectorised dual active-set method (`active_set.py`, the default) or by OSQP (`qp.py`, the reference).
-When a drone's QP is infeasible it falls back to its last safe acceleration and the event is
-counted (`SafetyFilter.infeasible_count`).
+When a drone's QP is infeasible (in practice: a neighbor row against an obstacle row with nearly
+opposite normals) it is solved again with its neighbor rows dropped, obstacles, walls, floor,
+ceiling and box kept hard (`relaxed_count`); only when even that has no solution does it fall back
+to its last safe acceleration (`fallback_count`). `infeasible_count` counts both.
+
+Deadlock resolution (`deadlock.py`, off by default: `SBCConfig.deadlock_resolution`): a blocked drone's a_des gets a consistent
+right-hand bias before the QP (see `SBCConfig.deadlock_*`).
 """
 
 from __future__ import annotations
@@ -31,10 +36,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from learn_hil.control.active_set import ActiveSetQP
+from learn_hil.control.deadlock import biased_acceleration, blocked_mask, right_hand_direction
 from learn_hil.control.qp import BatchOSQP, PerDroneOSQP
 from learn_hil.errors import SimulationError
 
 N_WALL_ROWS = 6  # -x, +x, -y, +y walls, floor, ceiling
+# infeasible QP: slack (m/s^2) added to the neighbor rows' bounds, tried in turn; inf drops them
+NEIGHBOR_SLACK_LADDER_MPS2 = (0.25, 0.5, 1.0, 2.0, 4.0, np.inf)
 
 
 @dataclass(frozen=True)
@@ -50,6 +58,19 @@ class SBCConfig:
     max_obstacles: int = 8  # rows reserved for obstacles (nearest first)
     wall_margin_m: float | None = None  # None: D_s / 2
     min_gap_m: float = 1e-4  # d - D is floored here inside the square root's derivative
+    # infeasible QP: solve again with the neighbor rows dropped (obstacles, walls, box stay hard);
+    # False: the reference behaviour (last safe acceleration at once)
+    relax_neighbors_when_infeasible: bool = True
+    # deadlock resolution (deadlock.py): a drone is blocked when an obstacle/neighbor row bound at
+    # the last step, it is slower than deadlock_speed_mps and further than deadlock_error_m from its
+    # reference; then a_des is capped to deadlock_cap_mps2 and gets deadlock_bias_mps2 to its right
+    deadlock_resolution: bool = False  # off: measured not to raise arrivals in the fixed window (see deadlock.py)
+    deadlock_speed_mps: float = 0.15
+    deadlock_error_m: float = 0.3
+    deadlock_cap_mps2: float = 1.5
+    deadlock_bias_mps2: float = 1.0
+    deadlock_hold_s: float = 1.0  # blocked state kept this long after the last blocked step
+    binding_tol_mps2: float = 1e-3  # a row binds when G a - b > -this
 
     @property
     def wall_distance_m(self) -> float:
@@ -229,6 +250,16 @@ class SafetyFilter:
         self.infeasible_count = 0  # drone-steps whose QP had no solution
         self.infeasible_per_drone = np.zeros(self.n_drones, dtype=np.int64)
         self.last_feasible = np.ones(self.n_drones, dtype=bool)
+        self.relaxed_count = 0  # drone-steps solved with the neighbor rows dropped
+        self.fallback_count = 0  # drone-steps that fell back to the last safe acceleration
+        self.relaxed_per_drone = np.zeros(self.n_drones, dtype=np.int64)
+        self.fallback_per_drone = np.zeros(self.n_drones, dtype=np.int64)
+        self._g = np.zeros((self.n_drones, self.config.n_rows, 3))
+        self._binding = np.zeros((self.n_drones, self.config.n_rows), dtype=bool)
+        self.blocked = np.zeros(self.n_drones, dtype=bool)  # deadlock bias applied at the last step
+        self._blocked_left_s = np.zeros(self.n_drones)
+        self._direction = np.zeros((self.n_drones, 3))
+        self.blocked_steps = 0  # drone-steps with the deadlock bias on
         self.min_h = np.full(self.n_drones, np.inf)  # smallest active barrier value seen
         self.steps = 0
 
@@ -237,20 +268,91 @@ class SafetyFilter:
     ) -> np.ndarray:
         """a_des (B, 3), rows (B, m, ...) -> safe acceleration (B, 3)."""
         a, feasible = self._qp.solve(a_des, g, b, active)
-        a = np.where(feasible[:, None], a, self.last_safe)
+        bad = ~feasible
+        relaxed = np.zeros_like(bad)  # solved with slack on the neighbor rows
+        if bad.any() and self.config.relax_neighbors_when_infeasible:
+            # slack on the neighbor rows only, the smallest of a ladder that makes the QP feasible
+            # (inf: rows dropped); obstacles, walls, floor, ceiling and box stay hard
+            k = self.config.neighbor_k
+            for slack in NEIGHBOR_SLACK_LADDER_MPS2:
+                idx = np.flatnonzero(bad & ~relaxed)
+                if idx.size == 0:
+                    break
+                b_r = b[idx].copy()
+                act = active[idx].copy()
+                if np.isfinite(slack):
+                    b_r[:, :k] += slack
+                else:
+                    act[:, :k] = False
+                a_r, ok = self._qp.solve(a_des[idx], g[idx], b_r, act) if _same_size(self._qp, idx) else _solve_subset(self, a_des[idx], g[idx], b_r, act)
+                a[idx[ok]] = a_r[ok]
+                relaxed[idx[ok]] = True
+        fallback = bad & ~relaxed
+        a = np.where(fallback[:, None], self.last_safe, a)
         self.last_safe = a.copy()
         self.last_feasible = feasible
-        bad = ~feasible
         self.infeasible_count += int(bad.sum())
         self.infeasible_per_drone += bad
+        self.relaxed_count += int(relaxed.sum())
+        self.relaxed_per_drone += relaxed
+        self.fallback_count += int(fallback.sum())
+        self.fallback_per_drone += fallback
+        self._g = g
+        rows = self.config.neighbor_k + self.config.max_obstacles  # neighbors and obstacles
+        self._binding = np.zeros_like(active)
+        self._binding[:, :rows] = active[:, :rows] & (np.einsum("bmi,bi->bm", g[:, :rows], a) - b[:, :rows] > -self.config.binding_tol_mps2)
         self.min_h = np.minimum(self.min_h, np.min(np.where(active, h, np.inf), axis=1))
         self.steps += 1
         return a
+
+    def resolve_deadlock(
+        self, a_des: np.ndarray, vel_mps: np.ndarray, error_m: np.ndarray, dt_s: float
+    ) -> np.ndarray:
+        """a_des (B, 3), vel (B, 3), error_m (B,) distance to the reference -> the a_des for the QP.
+
+        Uses the rows that bound at the last `filter` call (`deadlock.py`); identity when
+        `config.deadlock_resolution` is off."""
+        cfg = self.config
+        if not cfg.deadlock_resolution:
+            self.blocked[:] = False
+            return a_des
+        now = blocked_mask(np.linalg.norm(vel_mps, axis=1), error_m, self._binding, cfg.deadlock_speed_mps, cfg.deadlock_error_m)
+        self._blocked_left_s = np.where(now, cfg.deadlock_hold_s, np.maximum(self._blocked_left_s - dt_s, 0.0))
+        self.blocked = now | (self._blocked_left_s > 0.0)
+        if not self.blocked.any():
+            return a_des
+        direction = right_hand_direction(self._g, self._binding)
+        self._direction = np.where(now[:, None], direction, self._direction)
+        self.blocked_steps += int(self.blocked.sum())
+        return biased_acceleration(a_des, self._direction, self.blocked, cfg.deadlock_cap_mps2, cfg.deadlock_bias_mps2)
 
     def report(self) -> dict[str, object]:
         return {
             "solver": self.solver_name,
             "steps": self.steps,
             "infeasible_count": self.infeasible_count,
+            "relaxed_count": self.relaxed_count,
+            "fallback_count": self.fallback_count,
+            "blocked_steps": self.blocked_steps,
             "infeasible_per_drone": self.infeasible_per_drone.tolist(),
         }
+
+
+def _same_size(qp: object, idx: np.ndarray) -> bool:
+    """Whether the solver takes any batch size (the OSQP solvers are set up for n_problems)."""
+    return isinstance(qp, ActiveSetQP)
+
+
+def _solve_subset(
+    flt: SafetyFilter, a_des: np.ndarray, g: np.ndarray, b: np.ndarray, active: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The relaxed problems through an OSQP solver set up for B problems: pad with box-only copies."""
+    n = flt.n_drones
+    pad_a = np.zeros((n, 3))
+    pad_g = np.zeros((n,) + g.shape[1:])
+    pad_b = np.zeros((n,) + b.shape[1:])
+    pad_act = np.zeros((n,) + active.shape[1:], dtype=bool)
+    m = len(a_des)
+    pad_a[:m], pad_g[:m], pad_b[:m], pad_act[:m] = a_des, g, b, active
+    a, ok = flt._qp.solve(pad_a, pad_g, pad_b, pad_act)
+    return a[:m], ok[:m]

@@ -52,8 +52,10 @@ def _room_per_world(sim: Any) -> np.ndarray:
 class SBCController:
     """Barrier-certificate baseline with privileged state (the Controller protocol of the sim).
 
-    After each `act`, `filter.last_feasible` (W*N,) says which drones had a feasible QP;
-    `infeasible_count` totals the drone-steps that fell back to their last safe acceleration.
+    After each `act`, `filter.last_feasible` (W*N,) says which drones had a feasible QP and
+    `filter.blocked` which got the deadlock bias; `infeasible_count` totals the infeasible
+    drone-steps, `filter.relaxed_count` / `filter.fallback_count` split them (neighbor rows
+    dropped / last safe acceleration).
     """
 
     name = "sbc"
@@ -103,7 +105,10 @@ class SBCController:
             room, self.config,
         )
         t0 = time.perf_counter()
-        a = self.filter.filter(a_des.reshape(flat, 3), *rows)  # type: ignore[union-attr]
+        error = np.linalg.norm(sim.goal[..., 0:3] - sim.pos, axis=-1).reshape(flat)
+        dt_s = float(getattr(sim, "control_dt_s", 0.01))
+        a_des = self.filter.resolve_deadlock(a_des.reshape(flat, 3), sim.vel.reshape(flat, 3), error, dt_s)  # type: ignore[union-attr]
+        a = self.filter.filter(a_des, *rows)  # type: ignore[union-attr]
         self.qp_time_s += time.perf_counter() - t0
         return a.reshape(w, n, 3)
 
@@ -132,7 +137,8 @@ class SingleDroneSBC:
 
     obstacles: the mission's cylinders (or an (O, 3) array of x, y, r); room_size_m (3,).
     solver as in `SafetyFilter` ("active-set" default; "osqp": one small warm-started OSQP
-    problem); `infeasible_count` counts its fallbacks.
+    problem); `infeasible_count` counts its infeasible QPs (relaxed or fallen back);
+    control_dt_s: the period it is called at (the deadlock hold timer).
     """
 
     def __init__(
@@ -146,8 +152,10 @@ class SingleDroneSBC:
         kp_per_s2: float = KP_POS_PER_S2,
         kd_per_s: float = KD_VEL_PER_S,
         solver: str = "active-set",
+        control_dt_s: float = 0.01,
     ) -> None:
         self.config = config or SBCConfig()
+        self.control_dt_s = control_dt_s  # for the deadlock hold timer
         self.room_size_m = np.asarray(room_size_m, dtype=float)
         self.obstacles = _obstacle_arrays_single(obstacles)
         self.params = params
@@ -190,6 +198,8 @@ class SingleDroneSBC:
             pos[None], obs[None, :, :2], obs[None, :, 2], np.ones((1, len(obs)), dtype=bool), cfg
         )
         rows = all_rows(pos, vel, nbr_pos, nbr_vel, nbr_mask, obs_xy[0], obs_r[0], obs_mask[0], self.room_size_m, cfg)
+        error = np.linalg.norm(np.asarray(goal, float)[0:3] - pos[0]).reshape(1)
+        a_des = self.filter.resolve_deadlock(a_des, vel, error, self.control_dt_s)
         return self.filter.filter(a_des, *rows)[0]
 
     def thrusts(

@@ -1,0 +1,102 @@
+"""Infeasible SBC QPs: neighbor rows relaxed, obstacles/walls/box hard; the deadlock bias helpers."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from learn_hil.control.active_set import OPTIMAL, solve_active_set
+from learn_hil.control.deadlock import biased_acceleration, blocked_mask, right_hand_direction
+from learn_hil.control.sbc import SafetyFilter, SBCConfig
+
+
+def squeeze(cfg: SBCConfig):
+    """One drone: neighbor row demands a_x >= 1.5, obstacle row demands a_x <= -0.5 (opposite normals)."""
+    m = cfg.n_rows
+    g = np.zeros((1, m, 3))
+    b = np.zeros((1, m))
+    active = np.zeros((1, m), dtype=bool)
+    g[0, 0] = [-1.0, 0.0, 0.0]  # neighbor at -x pushes: -a_x <= -1.5
+    b[0, 0] = -1.5
+    k = cfg.neighbor_k
+    g[0, k] = [1.0, 0.0, 0.0]  # obstacle at +x: a_x <= -0.5
+    b[0, k] = -0.5
+    active[0, [0, k]] = True
+    return np.array([[0.3, 0.2, 0.0]]), g, b, np.ones((1, m)), active
+
+
+def test_infeasible_neighbor_vs_obstacle_is_relaxed_keeping_the_obstacle_hard():
+    cfg = SBCConfig()
+    flt = SafetyFilter(1, cfg)
+    flt.last_safe[:] = [9.0, 9.0, 9.0]  # would be visible if the fallback were used
+    a = flt.filter(*squeeze(cfg))
+    assert flt.infeasible_count == 1 and flt.relaxed_count == 1 and flt.fallback_count == 0
+    assert a[0, 0] <= -0.5 + 1e-9  # the obstacle row holds exactly
+    assert abs(a[0, 1] - 0.2) < 1e-9  # the free axis follows a_des
+
+
+def test_without_relaxation_the_last_safe_acceleration_is_used():
+    cfg = SBCConfig(relax_neighbors_when_infeasible=False)
+    flt = SafetyFilter(1, cfg)
+    flt.last_safe[:] = [0.1, -0.1, 0.0]
+    a = flt.filter(*squeeze(cfg))
+    assert flt.fallback_count == 1 and flt.relaxed_count == 0
+    np.testing.assert_allclose(a[0], [0.1, -0.1, 0.0])
+
+
+def test_obstacle_vs_obstacle_infeasible_still_falls_back():
+    cfg = SBCConfig()
+    a_des, g, b, h, active = squeeze(cfg)
+    k = cfg.neighbor_k
+    g[0, 0] = 0.0
+    active[0, 0] = False
+    g[0, k + 1] = [-1.0, 0.0, 0.0]
+    b[0, k + 1] = -1.5
+    active[0, k + 1] = True
+    flt = SafetyFilter(1, cfg)
+    flt.filter(a_des, g, b, h, active)
+    assert flt.fallback_count == 1 and flt.relaxed_count == 0
+
+
+def test_osqp_reference_relaxes_too():
+    cfg = SBCConfig()
+    flt = SafetyFilter(1, cfg, solver="osqp-batch")
+    a = flt.filter(*squeeze(cfg))
+    assert flt.relaxed_count == 1 and flt.fallback_count == 0
+    assert a[0, 0] <= -0.5 + 1e-3
+
+
+def test_active_set_with_four_rows_meeting_in_three_dimensions_does_not_overflow():
+    # three box faces active and a fourth row through the same corner (regression: slot index 3)
+    g = np.array([[[0.6, 0.6, 0.52915026], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]])
+    b = np.array([[0.6 * 2 + 0.6 * 2 + 0.52915026 * 2, 2.0, 2.0, 2.0]])
+    x, status, _, _ = solve_active_set(np.array([[5.0, 5.0, 5.0]]), g, b - 1e-3, np.ones((1, 4), bool), 2.0)
+    assert status[0] == OPTIMAL
+    assert np.all(np.einsum("bmi,bi->bm", g, x) <= b - 1e-3 + 1e-6)
+
+
+def test_right_hand_direction_and_bias():
+    # obstacle ahead (+x) of a drone flying +x: normal -x; right hand (z up) is -y
+    g = np.array([[[1.0, 0.0, 0.0]]])  # G = -normal
+    d = right_hand_direction(g, np.array([[True]]))
+    np.testing.assert_allclose(d[0], [0.0, -1.0, 0.0], atol=1e-12)
+    # the symmetric drone (obstacle/neighbor at -x, flying -x) turns to its right too: +y
+    d2 = right_hand_direction(-g, np.array([[True]]))
+    np.testing.assert_allclose(d2[0], [0.0, 1.0, 0.0], atol=1e-12)
+    on = blocked_mask(np.array([0.05, 0.5]), np.array([1.0, 1.0]), np.array([[True], [True]]), 0.15, 0.3)
+    assert on.tolist() == [True, False]
+    a = biased_acceleration(np.array([[9.0, 0.0, 0.0], [9.0, 0.0, 0.0]]), np.vstack([d, d]), on, 1.5, 1.0)
+    np.testing.assert_allclose(a[0], [1.5, -1.0, 0.0])
+    np.testing.assert_allclose(a[1], [9.0, 0.0, 0.0])
+
+
+def test_deadlock_resolution_biases_a_blocked_drone_then_the_qp_decides():
+    cfg = SBCConfig(deadlock_resolution=True)
+    flt = SafetyFilter(1, cfg)
+    a_des, g, b, h, active = squeeze(cfg)
+    active[0, 0] = False  # obstacle row only: feasible, binding
+    flt.filter(np.array([[3.0, 0.0, 0.0]]), g, b, h, active)
+    out = flt.resolve_deadlock(np.array([[3.0, 0.0, 0.0]]), np.zeros((1, 3)), np.array([2.0]), 0.01)
+    assert flt.blocked[0]
+    np.testing.assert_allclose(out[0], [1.5, -1.0, 0.0])
+    a = flt.filter(out, g, b, h, active)
+    assert a[0, 0] <= -0.5 + 1e-9  # the barrier still holds
