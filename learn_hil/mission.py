@@ -101,6 +101,10 @@ class PolicySettings:
     controller: str = "learn"  # "learn" (the LEARN policy in the C core) or "sbc"
     checkpoint: str | None = None  # None: the shipped default policy
     control_rate_hz: float = 100.0
+    # "classic": the stock controller takes off and lands, and the policy (learn.enable = 1)
+    # flies from the hover before the trajectories to the hover after them; "policy": the
+    # policy flies everything, take-off from the pad included.
+    takeoff_landing: str = "classic"
 
 
 @dataclass(frozen=True)

@@ -91,6 +91,8 @@ POLICY_KEYS = {
     "controller": Key("enum", "what flies the drones", choices=("learn", "sbc", "tracking")),
     "checkpoint": Key("str", "policy checkpoint (null: the shipped default)", nullable=True),
     "control_rate_hz": Key("float", "policy rate", minimum=1.0, maximum=500.0),
+    "takeoff_landing": Key("enum", "who flies take-off and landing: the stock controller, or the policy",
+                           choices=("classic", "policy")),
 }
 RADIO_KEYS = {
     "neighbor_rate_hz": Key("float", "P2P neighbor broadcast rate", minimum=0.0, exclusive_minimum=True,

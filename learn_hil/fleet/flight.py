@@ -26,7 +26,13 @@ from learn_hil.fleet.logblocks import (
     VIRTUAL_BUDGET_PACKETS_S,
     plan_log_blocks,
 )
-from learn_hil.fleet.preflight import check_drone, expected_policy_hash, flight_params, set_params
+from learn_hil.fleet.preflight import (
+    check_drone,
+    expected_policy_hash,
+    flight_params,
+    policy_handover,
+    set_params,
+)
 from learn_hil.fleet.progress import Progress
 from learn_hil.fleet.recording import Clock, log_path, onboard_metadata, open_recorder
 from learn_hil.fleet.state import DroneState
@@ -104,6 +110,7 @@ class _Flight:
         self.t_traj0: float | None = None
         self.airborne = False
         self.landing = False
+        self.policy_engaged = False
         self.min_battery = {s.link.drone_id: float("inf") for s in states}
         self.rows = {s.link.drone_id: 0 for s in states}
         self._warned_track: set[int] = set()
@@ -150,10 +157,23 @@ class _Flight:
             except Exception as exc:  # noqa: BLE001 - one broken link must not stop the others
                 self.event("error", f"command failed: {exc}", s.link.drone_id)
 
+    def engage_policy(self, on: bool) -> None:
+        """Switch the onboard policy on (after take-off) or off (before landing) on every drone.
+
+        Only with `policy.takeoff_landing: classic`; a drone that does not echo within the
+        timeout is reported and keeps flying what it flies."""
+        if not policy_handover(self.mission) or self.policy_engaged == on:
+            return
+        self.policy_engaged = on
+        timeout_s = min(self.mission.safety.reply_timeout_s, 0.5)
+        self.command_all(lambda s: s.link.set_param("learn.enable", 1 if on else 0, timeout_s))
+        self.event("info", "policy engaged" if on else "policy disengaged: the stock controller lands")
+
     def land_all(self, reason: str) -> None:
         if self.landing:
             return
         self.landing = True
+        self.engage_policy(False)
         self.event("info" if reason == "mission complete" else "warning", f"landing all drones: {reason}")
         land_s = self.mission.safety.land_duration_s
 
@@ -295,6 +315,7 @@ class _Flight:
         if ok:
             for s in self.active():
                 s.phase = "hover"
+            self.engage_policy(True)
             ok = self.wait(max(m.trajectory.hover_before_s, 0.3))
         if ok:
             def start(s: DroneState) -> None:

@@ -46,10 +46,13 @@ def expected_policy_hash(mission) -> tuple[str | None, str]:
 def flight_params(mission) -> dict[str, float]:
     """Params the flight sets on every drone (only those the drone has are written)."""
     learn = mission.policy.controller == "learn"
+    # With takeoff_landing "classic" the app flies the stock controller (learn.enable = 0) until the
+    # flight loop engages the policy after take-off (`policy_handover_param`).
+    engaged = learn and mission.policy.takeoff_landing == "policy"
     return {
         "commander.enHighLevel": 1,
         "stabilizer.controller": CONTROLLER_LEARN if learn else CONTROLLER_PID,
-        "learn.enable": 1 if learn else 0,
+        "learn.enable": 1 if engaged else 0,
         "learn.ctrlHz": int(round(mission.policy.control_rate_hz)),
         "learn.nbrHz": int(round(mission.radio.neighbor_rate_hz)),
     }
@@ -110,3 +113,8 @@ def check_drone(state: DroneState, mission, expected_hash: str | None, *, timeou
         raise FleetError(f"{link.name}: stands at ({pos[0]:.2f}, {pos[1]:.2f}) but its pad is "
                          f"({pad[0]:.2f}, {pad[1]:.2f}) ({off:.2f} m away; wrong drone or URI?)")
     return result
+
+
+def policy_handover(mission) -> bool:
+    """True when the flight loop switches the policy on after take-off and off before landing."""
+    return mission.policy.controller == "learn" and mission.policy.takeoff_landing == "classic"

@@ -8,11 +8,14 @@ naming the file and the dotted key::
     device: cpu
     hidden: 32
     dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
-             batch_size, lr, weight_decay, max_samples, loss}
+             batch_size, lr, weight_decay, max_samples, loss,
+             proximity_weight, proximity_tof_m, proximity_neighbor_m, reservoir_samples}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
                     radio_loss}
+    init_checkpoint: PATH (warm start; relative to the config's folder), init_checkpoint_hash: HEX
+    expert: {SBCConfig field: value} (training-time expert overrides)
     evaluation: {every, worlds, drones, seed, scenarios}
     ppo: {enabled, iterations, worlds, drones, horizon_steps, epochs, minibatch, lr, gamma, lam, clip,
           entropy, init_log_std, sbc_stage_after, critic_hidden}
@@ -53,6 +56,13 @@ class DaggerConfig:
     weight_decay: float = 0.0
     max_samples: int = 2_000_000  # aggregated dataset cap (oldest dropped first)
     loss: str = "mse-clip"  # "mse" on raw a vs 2u-1, or "mse-clip" (no penalty beyond a saturated target)
+    # extra loss weight of "encounter" samples: weight = 1 + proximity_weight where the ToF min range
+    # < proximity_tof_m or the nearest neighbor is closer than proximity_neighbor_m (0: unweighted)
+    proximity_weight: float = 0.0
+    proximity_tof_m: float = 0.8
+    proximity_neighbor_m: float = 0.5
+    # samples evicted from the recent window (max_samples) survive in a uniform reservoir of this size
+    reservoir_samples: int = 0
 
 
 @dataclass
@@ -116,6 +126,13 @@ class TrainConfig:
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
+    # warm start: the actor (weights + normalisation, kept frozen) of this checkpoint; a relative path is
+    # taken relative to the config file's folder; init_checkpoint_hash (optional) must match its hash
+    init_checkpoint: str | None = None
+    init_checkpoint_hash: str | None = None
+    # SBCConfig fields overridden for the EXPERT during training only (e.g. safety_distance_m: 0.2);
+    # held-out evaluation always compares against the default SBC
+    expert: dict[str, float] = field(default_factory=dict)
     source_path: str | None = None
 
     def to_dict(self) -> dict:
@@ -212,6 +229,18 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("dagger.lr", f"learning rates must be > 0, got {d.lr} and {d.lr_final}")
     if d.loss not in LOSSES:
         raise err("dagger.loss", f"expected one of {', '.join(LOSSES)}, got {d.loss!r}")
+    if d.proximity_weight < 0 or d.reservoir_samples < 0:
+        raise err("dagger.proximity_weight", f"proximity_weight and reservoir_samples must be >= 0, got "
+                  f"{d.proximity_weight} and {d.reservoir_samples}")
+    if cfg.expert:
+        import dataclasses as _dc
+
+        from learn_hil.control.sbc import SBCConfig
+
+        known = {f.name for f in _dc.fields(SBCConfig)}
+        for key in cfg.expert:
+            if key not in known:
+                raise err(f"expert.{key}", f"unknown SBCConfig field; expected one of {', '.join(sorted(known))}")
     if cfg.device not in ("cpu", "cuda"):
         raise err("device", f"expected cpu or cuda, got {cfg.device!r}")
     w = cfg.scenarios.weights
@@ -250,7 +279,35 @@ def config_from_dict(data: dict | None, source: str = "<config>") -> TrainConfig
     cfg = _build(TrainConfig, data, "", err)
     _validate(cfg, err)
     cfg.source_path = source
+    if cfg.init_checkpoint is not None and not resolve_init_checkpoint(cfg).is_file():
+        raise err("init_checkpoint", f"checkpoint not found: {resolve_init_checkpoint(cfg)}")
     return cfg
+
+
+def resolve_init_checkpoint(cfg: TrainConfig) -> Path:
+    """The warm-start checkpoint path: absolute as given, else relative to the config file's folder
+    (relative to the working directory when the config did not come from a file)."""
+    path = Path(str(cfg.init_checkpoint))
+    if path.is_absolute():
+        return path
+    src = Path(cfg.source_path) if cfg.source_path else None
+    if src is not None and src.is_file():
+        return src.parent / path
+    return path
+
+
+def expert_config(cfg: TrainConfig):
+    """The SBCConfig of the training expert: the defaults with `cfg.expert` applied (types kept)."""
+    import dataclasses as _dc
+
+    from learn_hil.control.sbc import SBCConfig
+
+    base = SBCConfig()
+    over = {}
+    for key, value in cfg.expert.items():
+        cur = getattr(base, key)
+        over[key] = type(cur)(value) if isinstance(cur, (bool, int, float)) else value
+    return _dc.replace(base, **over)
 
 
 def load_config(path: str | Path) -> TrainConfig:
