@@ -253,15 +253,12 @@ def _err(ctx: Context | None, path: tuple, problem: str, mission: Mission | None
 # --- geometry and fleet checks -------------------------------------------------------------------
 
 def all_obstacles(world: World) -> tuple[Cylinder, ...]:
-    """Fixed obstacles plus the generated random field (skipped while the generator does not exist)."""
+    """Fixed obstacles plus the generated random field (the simulator's generator)."""
     generated: tuple[Cylinder, ...] = ()
     if world.random_obstacles is not None:
-        try:
-            from learn_hil.sim.world import generate_obstacles
-        except Exception:  # the simulator is optional here: missing or half-written, skip the field
-            generate_obstacles = None
-        if generate_obstacles is not None:
-            generated = tuple(generate_obstacles(world.random_obstacles, world.room_size_m))
+        from learn_hil.sim.world import generate_obstacles
+
+        generated = tuple(generate_obstacles(world.random_obstacles, world.room_size_m))
     return tuple(world.obstacles) + generated
 
 

@@ -158,3 +158,24 @@ def test_run_closed_loop_tracking_and_cli(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["sim", "no-such-mission.yaml"])
     assert exc.value.code == 2
+
+
+def test_rotate_mission_turns_starts_goals_and_obstacles_about_the_centre():
+    from learn_hil.sim.world import mission_obstacles, rotate_mission
+
+    m = make_scenario("straight-line", 8, seed=5)
+    assert rotate_mission(m, 0) is m
+    half = rotate_mission(m, 2)
+    for a, b in zip(m.fleet, half.fleet, strict=True):
+        assert np.allclose(b.start_m[:2], [-a.start_m[0], -a.start_m[1]])
+        assert np.allclose(b.goal_m, [-a.goal_m[0], -a.goal_m[1], a.goal_m[2]])
+        assert b.start_yaw_rad == a.start_yaw_rad
+    quarter = rotate_mission(m, 1)  # (x, y) -> (-y, x): the +x traverse becomes +y
+    d0 = quarter.fleet[0]
+    assert np.allclose(d0.start_m[:2], [-m.fleet[0].start_m[1], m.fleet[0].start_m[0]])
+    assert d0.goal_m[1] > d0.start_m[1] + 6.0
+    obs, turned = mission_obstacles(m), mission_obstacles(quarter)
+    assert len(turned) == len(obs) > 0 and quarter.world.random_obstacles is None
+    assert np.allclose([(o.x_m, o.y_m, o.radius_m) for o in turned], [(-o.y_m, o.x_m, o.radius_m) for o in obs])
+    full = rotate_mission(rotate_mission(quarter, 1), 2)
+    assert np.allclose([d.start_m for d in full.fleet], [d.start_m for d in m.fleet])

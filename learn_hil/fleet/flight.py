@@ -424,7 +424,9 @@ def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs",
                 timings["connect_s"] = time.monotonic() - t0
                 params = flight_params(mission)
                 # the recording knows the onboard params replay needs (read in the connect sweep)
-                meta = onboard_metadata(links, params)
+                # with the policy handover the app flies the mission trajectory: record it so
+                meta = onboard_metadata(links, {**params, "learn.enable": 1} if policy_handover(mission) else params)
+                meta["takeoff_landing"] = mission.policy.takeoff_landing
                 if mission.policy.checkpoint:
                     meta["policy_checkpoint"] = str(mission.policy.checkpoint)
                 open_rec(meta)

@@ -15,7 +15,15 @@ import dataclasses
 import numpy as np
 
 from learn_hil.errors import SimulationError
-from learn_hil.mission import Cylinder, Drone, Mission, RandomObstacles, TrajectorySettings, World
+from learn_hil.mission import (
+    Cylinder,
+    Drone,
+    Mission,
+    RandomObstacles,
+    TrajectorySettings,
+    World,
+    mission_obstacles,
+)
 
 
 def generate_obstacles(spec: RandomObstacles, room_size_m=(8.0, 8.0, 3.0)) -> tuple[Cylinder, ...]:
@@ -54,14 +62,6 @@ def generate_obstacles(spec: RandomObstacles, room_size_m=(8.0, 8.0, 3.0)) -> tu
     return tuple(out)
 
 
-def mission_obstacles(mission: Mission) -> tuple[Cylinder, ...]:
-    """The explicit cylinders of a mission plus its random field (if any)."""
-    obs = tuple(mission.world.obstacles)
-    if mission.world.random_obstacles is not None:
-        obs += generate_obstacles(mission.world.random_obstacles, mission.world.room_size_m)
-    return obs
-
-
 def obstacle_arrays(missions: list[Mission]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per-world obstacle arrays: xy (W, O, 2), radius (W, O), mask (W, O) bool (O = max count)."""
     per = [mission_obstacles(m) for m in missions]
@@ -85,6 +85,31 @@ def with_trial_seed(mission: Mission, trial: int, base_seed: int) -> Mission:
     seed = int(np.random.SeedSequence([base_seed, ro.seed, trial]).generate_state(1)[0])
     world = dataclasses.replace(mission.world, random_obstacles=dataclasses.replace(ro, seed=seed))
     return dataclasses.replace(mission, world=world)
+
+
+def rotate_mission(mission: Mission, quarter_turns: int) -> Mission:
+    """The same scenario turned by `quarter_turns` x 90 deg about the room's centre (world z).
+
+    Starts, waypoints and obstacles turn (a random field is materialised as explicit cylinders
+    first); the room's x and y sizes swap on odd turns. Drone yaws are kept, so a drone that
+    flew +x with yaw 0 now flies -y, -x or +y with yaw 0: what a swarm on real missions does
+    (training on one heading only leaves the others out of distribution)."""
+    k = int(quarter_turns) % 4
+    if k == 0:
+        return mission
+    c, s = [(1, 0), (0, 1), (-1, 0), (0, -1)][k]
+
+    def turn(x: float, y: float) -> tuple[float, float]:
+        return float(c * x - s * y), float(s * x + c * y)
+
+    fleet = tuple(dataclasses.replace(
+        d, start_m=(*turn(d.start_m[0], d.start_m[1]), d.start_m[2]),
+        waypoints_m=tuple((*turn(w[0], w[1]), w[2]) for w in d.waypoints_m)) for d in mission.fleet)
+    obstacles = tuple(Cylinder(*turn(o.x_m, o.y_m), o.radius_m) for o in mission_obstacles(mission))
+    sx, sy, sz = mission.world.room_size_m
+    room = (sy, sx, sz) if k % 2 else (sx, sy, sz)
+    world = dataclasses.replace(mission.world, room_size_m=room, obstacles=obstacles, random_obstacles=None)
+    return dataclasses.replace(mission, fleet=fleet, world=world, source_text=None)
 
 
 # --- scenarios --------------------------------------------------------------------------------

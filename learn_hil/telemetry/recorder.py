@@ -63,14 +63,10 @@ def mission_frames(mission: Any) -> dict[int, str]:
 
 
 def mission_obstacles(mission: Any) -> np.ndarray:
-    """(k, 3) x, y, radius of the mission's cylinders (generated ones included when possible)."""
-    world = getattr(mission, "world", None)
-    try:
-        from learn_hil.mission import mission_obstacles as all_obstacles
+    """(k, 3) x, y, radius of the mission's cylinders, the generated random field included."""
+    from learn_hil.mission import mission_obstacles as all_obstacles
 
-        cyl = list(all_obstacles(mission))
-    except Exception:  # the loader's helper may be missing or need the simulator
-        cyl = list(getattr(world, "obstacles", ()) or ())
+    cyl = list(all_obstacles(mission))
     return np.array([[c.x_m, c.y_m, c.radius_m] for c in cyl], np.float64).reshape(-1, 3)
 
 
