@@ -60,6 +60,10 @@ class LearnController:
                  name: str | None = None):
         import torch
 
+        if device == "cpu":
+            # A ~10k-weight network: extra threads only contend (measured 40x slower with 2 threads
+            # on a loaded 2-core machine), one thread per process is the fast setting.
+            torch.set_num_threads(1)
         if actor is None:
             from learn_hil.policy.checkpoint import resolve_actor
 

@@ -1,0 +1,60 @@
+"""The shipped LEARN policy: present, the one compiled into the firmware header, used by default,
+and trained (a fresh network cannot hover)."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+HEADER = ROOT / "firmware_app" / "src" / "learn_weights.h"
+
+
+def _shipped():
+    from learn_hil.policy.checkpoint import default_checkpoint_path, load_checkpoint, policy_hash
+
+    path = default_checkpoint_path()
+    assert path is not None and Path(path).is_file(), "no shipped policy in learn_hil/policies/default.pt"
+    actor, meta = load_checkpoint(path)
+    return path, actor, meta, policy_hash(actor)
+
+
+def test_shipped_checkpoint_hash_matches_the_generated_c_header():
+    _, _, _, h = _shipped()
+    m = re.search(r"#define\s+LEARN_POLICY_HASH\s+0x([0-9a-fA-F]{8})u", HEADER.read_text())
+    assert m, f"{HEADER} has no LEARN_POLICY_HASH"
+    assert m.group(1).lower() == h, f"header {m.group(1)} != checkpoint {h}: run `learn-hil policy export`"
+
+
+def test_the_host_c_core_reports_the_shipped_hash_by_default():
+    from learn_hil.onboard.ccore import CorePolicy
+
+    _, _, _, h = _shipped()
+    assert CorePolicy(1).policy_hash == h
+
+
+def test_shipped_checkpoint_records_its_training_config_and_is_small():
+    path, _, meta, _ = _shipped()
+    assert Path(path).stat().st_size < 200_000
+    assert meta, "checkpoint carries no training metadata"
+    assert (ROOT / "learn_hil" / "policies" / "default_train.yaml").is_file()
+
+
+@pytest.mark.parametrize("which", ["shipped", "fresh"])
+def test_shipped_policy_hovers_in_hover_yaml_within_10_cm_and_a_fresh_one_does_not(which):
+    from learn_hil.mission import load_mission
+    from learn_hil.policy.checkpoint import fresh_actor
+    from learn_hil.policy.torch_controller import LearnController
+    from learn_hil.sim.runner import run_closed_loop
+
+    actor = _shipped()[1] if which == "shipped" else fresh_actor(seed=0, hidden=32)
+    res = run_closed_loop(load_mission(ROOT / "missions" / "hover.yaml"), LearnController(actor=actor), seed=1,
+                          with_traversability=False)
+    err = np.linalg.norm(res.pos - res.goal_final[:, :, None, :], axis=-1)
+    last_3s = int(round(3.0 / float(res.t_s[1] - res.t_s[0])))
+    worst = float(err[..., -last_3s:].max())
+    if which == "shipped":
+        assert worst < 0.1, f"shipped policy hovers {worst:.3f} m from its goal"
+    else:
+        assert worst > 0.1, "an untrained network hovered: this test could not tell trained from untrained"
