@@ -4,7 +4,6 @@
 cflib (~20 s; the fleet flies its classical controller while no trained policy is shipped).
 `ccore_hover_flight`: a short hover flown by the C-core policy (a fresh exported actor named in
 the mission's `policy.checkpoint`), so that replay parity can be checked on a real flight log.
-Both are skipped (not failed) when the virtual fleet cannot be imported.
 """
 
 from __future__ import annotations
@@ -25,20 +24,12 @@ class FlownMission:
     checkpoint: Path | None = None
 
 
-def _need_fleet() -> None:
-    pytest.importorskip("learn_hil.vcf")
-    pytest.importorskip("cflib")
-
-
 @pytest.fixture(scope="session")
 def bilateral_flight(tmp_path_factory) -> FlownMission:
-    _need_fleet()
     from learn_hil.fleet import run_mission
     from learn_hil.mission import load_mission
 
     path = MISSIONS / "bilateral_swap.yaml"
-    if not path.exists():
-        pytest.skip("missions/bilateral_swap.yaml not written yet")
     tmp = tmp_path_factory.mktemp("bilateral")
     mission = load_mission(path)
     summary = run_mission(mission, backend="virtual", out_dir=tmp, progress=False, base_port=19620,
@@ -49,7 +40,6 @@ def bilateral_flight(tmp_path_factory) -> FlownMission:
 @pytest.fixture(scope="session")
 def ccore_hover_flight(tmp_path_factory) -> FlownMission:
     """hover.yaml shortened (1 s take-off, 0.3 s holds) with a fresh policy flying in the C core."""
-    _need_fleet()
     from learn_hil.fleet import run_mission
     from learn_hil.mission import load_mission
     from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint

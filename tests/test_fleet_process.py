@@ -13,8 +13,6 @@ import pytest
 from learn_hil.errors import FleetError
 from tests.test_fleet_safety import assert_port_free
 
-pytest.importorskip("learn_hil.vcf")
-
 
 def _alive(pid: int) -> bool:
     try:

@@ -23,12 +23,6 @@ def _fly_cli(args, capsys):
     return exc.value.code, capsys.readouterr()
 
 
-def _kinematic_stand_in() -> bool:
-    import importlib.util
-
-    return importlib.util.find_spec("learn_hil.vcf.simworld") is None
-
-
 def _check_landed_at_goals(summary: dict, recording_path: str):
     from learn_hil.telemetry import read_recording
 
@@ -52,16 +46,12 @@ def _check_landed_at_goals(summary: dict, recording_path: str):
     d = np.linalg.norm(pos[:, None] - pos[None, :], axis=-1)
     d[np.arange(len(ids)), np.arange(len(ids))] = np.inf
     closest = float(np.nanmin(d)) if np.isfinite(d).any() else np.inf
-    if summary["collisions"] and _kinematic_stand_in():
-        pytest.xfail("the virtual fleet flies its kinematic stand-in (no collision avoidance) until the sim lands")
     assert summary["collisions"] == 0
     assert closest > 0.092, f"drones came within {closest:.3f} m"
 
 
 def test_fly_hover_mission_lands_every_drone_at_its_goal(tmp_path, capsys, monkeypatch):
     path = MISSIONS / "hover.yaml"
-    if not path.exists():
-        pytest.skip("missions/hover.yaml not written yet")
     monkeypatch.setenv("LEARN_HIL_VCF_BASE_PORT", "19610")
     monkeypatch.setenv("LEARN_HIL_TOC_CACHE", str(tmp_path / "toc"))
     try:

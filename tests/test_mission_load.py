@@ -131,8 +131,6 @@ def test_random_fields_are_generated_and_keep_starts_and_goals_clear():
 @pytest.mark.parametrize("name", sorted(BAD_MESSAGES))
 def test_broken_mission_gives_its_precise_message(name):
     path = BAD / f"{name}.yaml"
-    if name == "random_obstacle_on_goal":
-        pytest.skip("covered below")
     with pytest.raises(MissionError) as err:
         load_mission(path)
     assert str(err.value) == f"{path}:{BAD_MESSAGES[name]}"

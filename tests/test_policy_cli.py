@@ -6,8 +6,6 @@ import json
 import subprocess
 import sys
 
-import pytest
-
 from learn_hil.cli import main
 from learn_hil.policy.checkpoint import fresh_actor, policy_hash, save_checkpoint
 
@@ -36,10 +34,21 @@ def test_info_json_of_a_checkpoint(tmp_path, capsys):
     assert [a["name"] for a in info["arrays"]][:3] == ["obs_mean", "obs_std", "self_w"]
 
 
-def test_info_text_without_checkpoint(capsys):
-    code, out, _ = run_cli(["policy", "info", "--hidden", "64"], capsys)
+def test_info_text_of_an_h64_checkpoint(tmp_path, capsys):
+    from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
+
+    save_checkpoint(tmp_path / "h64.pt", fresh_actor(seed=0, hidden=64))
+    code, out, _ = run_cli(["policy", "info", str(tmp_path / "h64.pt")], capsys)
     assert code == 0
     assert "37380" in out and "hash" in out
+
+
+def test_info_without_checkpoint_describes_the_shipped_policy(capsys):
+    from learn_hil.policy.checkpoint import default_checkpoint_path
+
+    code, out, _ = run_cli(["policy", "info"], capsys)
+    assert code == 0
+    assert str(default_checkpoint_path()) in out
 
 
 def test_info_missing_checkpoint_is_one_line_exit_2(tmp_path, capsys):
@@ -49,7 +58,6 @@ def test_info_missing_checkpoint_is_one_line_exit_2(tmp_path, capsys):
 
 
 def test_export_writes_header_with_the_hash(tmp_path, capsys):
-    pytest.importorskip("learn_hil.policy.export")
     actor = fresh_actor(seed=2, hidden=16)
     path = tmp_path / "p.pt"
     save_checkpoint(path, actor)

@@ -223,8 +223,8 @@ def test_controller_defaults_to_shipped_or_fresh_policy():
 
 
 def test_controller_flies_the_real_simulator_for_a_few_steps():
-    sim_module = pytest.importorskip("learn_hil.sim.simulator")
-    world = pytest.importorskip("learn_hil.sim.world")
+    import learn_hil.sim.simulator as sim_module
+    import learn_hil.sim.world as world
     missions = [world.make_scenario("swap-goal", 2, seed=s) for s in range(2)]
     sim = sim_module.Simulator(missions, seed=0)
     ctrl = LearnController(actor=fresh_actor(0, hidden=16))

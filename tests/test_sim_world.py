@@ -146,7 +146,6 @@ def test_traversability_free_room_and_cluttered():
 
 
 def test_run_closed_loop_tracking_and_cli(capsys):
-    pytest.importorskip("learn_hil.control")
     from learn_hil.cli import main
 
     main(["sim", "gap", "--controller", "tracking", "--trials", "2", "--json", "--duration-s", "3"])

@@ -213,8 +213,7 @@ def test_partial_columns_are_filled(tmp_path):
 
 def _rerun_cli():
     exe = shutil.which("rerun")
-    if exe is None:
-        pytest.skip("rerun CLI not installed")
+    assert exe is not None, "the rerun CLI (installed with rerun-sdk) is not on PATH"
     return exe
 
 

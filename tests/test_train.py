@@ -123,3 +123,76 @@ def test_sdf_grid_sees_obstacle():
     expected = np.hypot(-2.0 - cyl.x_m, 0.0 - cyl.y_m) - cyl.radius_m
     assert d[0, 0, 4] == pytest.approx(min(expected, 2.0), abs=0.05)
     assert critic_observation(sim).shape == (1, 1, 39)
+
+
+def test_dataset_window_and_reservoir_bounded():
+    from learn_hil.train.dagger import Dataset
+
+    data = Dataset(max_samples=100, reservoir=30, seed=0)
+    for k in range(10):
+        obs = np.full((40, 62), float(k), np.float32)
+        data.add(obs, np.zeros((40, 4), np.float32))
+    obs, tgt = data.arrays()
+    assert data.recent <= 100 + 40 and len(obs) == len(data) == data.recent + 30
+    recent_ids = set(np.unique(obs[:data.recent, 0]))
+    assert recent_ids == {8.0, 9.0}  # the newest chunks (80 <= 100 samples)
+    old = np.unique(obs[data.recent:, 0])
+    assert set(old) <= set(range(8)) and len(old) >= 3  # the reservoir holds a spread of evicted chunks
+
+
+def test_encounter_weights():
+    from learn_hil.onboard import layout
+    from learn_hil.train.config import DaggerConfig
+    from learn_hil.train.dagger import imitation_loss, sample_weights
+
+    obs = np.zeros((3, 62), np.float32)
+    obs[:, layout.TOF_SLICE] = 2.0
+    obs[:, layout.NEIGHBOR_SLICE] = 5.0
+    obs[1, layout.TOF_SLICE.start + 5] = 0.3  # an obstacle close in one zone
+    obs[2, layout.NEIGHBOR_SLICE.start:layout.NEIGHBOR_SLICE.start + 3] = (0.2, 0.1, 0.0)  # a close neighbor
+    d = DaggerConfig(proximity_weight=3.0, proximity_tof_m=0.4, proximity_neighbor_m=0.4)
+    assert sample_weights(obs, d).tolist() == [1.0, 4.0, 4.0]
+    assert sample_weights(obs, DaggerConfig()) is None
+    import torch
+
+    raw = torch.tensor([[1.0, 0, 0, 0], [0.0, 0, 0, 0]])
+    w = torch.tensor([1.0, 3.0])
+    assert float(imitation_loss(raw, torch.zeros(2, 4), "mse", w)) == pytest.approx(0.25 * 1 / 4)
+
+
+def test_warm_start_records_init_and_keeps_normalization(tmp_path):
+    from learn_hil.policy.checkpoint import fresh_actor, load_checkpoint, save_checkpoint
+    from learn_hil.train.trainer import train
+
+    init = fresh_actor(seed=5)
+    mean = np.linspace(-1, 1, 62).astype(np.float32)
+    std = np.full(62, 0.7, np.float32)
+    init.set_normalization(mean, std)
+    init_hash = save_checkpoint(tmp_path / "init.pt", init, meta={"seed": 5})
+    cfg_path = tmp_path / "warm.yaml"
+    cfg_path.write_text(f"seed: 4\ninit_checkpoint: init.pt\ninit_checkpoint_hash: {init_hash}\n"
+                        "dagger: {iterations: 1, worlds: 1, drones: 3, sample_every: 2, epochs: 1, batch_size: 128,\n"
+                        "         beta0: 0.5, proximity_weight: 2.0, reservoir_samples: 50, max_samples: 100}\n"
+                        "scenarios: {weights: {straight-line: 1.0}}\n")
+    cfg = load_config(cfg_path)  # the relative path resolves against the config's folder
+    train(cfg, tmp_path / "run", max_steps=40, evaluate=False)
+    actor, meta = load_checkpoint(tmp_path / "run" / "best.pt")
+    assert meta["init_hash"] == init_hash and meta["init_checkpoint"] == "init.pt"
+    assert meta["hash"] != init_hash  # it trained
+    np.testing.assert_allclose(actor.obs_mean.numpy(), mean)
+    np.testing.assert_allclose(actor.obs_std.numpy(), std)
+    cfg_path.write_text("init_checkpoint: init.pt\ninit_checkpoint_hash: deadbeef\n")
+    with pytest.raises(TrainConfigError, match="init_checkpoint_hash"):
+        train(load_config(cfg_path), tmp_path / "run2", max_steps=5, evaluate=False)
+    cfg_path.write_text("init_checkpoint: missing.pt\n")
+    with pytest.raises(TrainConfigError, match="init_checkpoint"):
+        load_config(cfg_path)
+
+
+def test_expert_override_keys_checked():
+    from learn_hil.train.config import expert_config
+
+    cfg = config_from_dict({"expert": {"safety_distance_m": 0.2}}, "e.yaml")
+    assert expert_config(cfg).safety_distance_m == pytest.approx(0.2)
+    with pytest.raises(TrainConfigError, match="expert.safty"):
+        config_from_dict({"expert": {"safty": 0.2}}, "e.yaml")

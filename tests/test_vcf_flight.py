@@ -7,13 +7,11 @@ import time
 
 import numpy as np
 import pytest
+from test_vcf_protocol import free_base_port  # noqa: E402
 
 from learn_hil.mission import Drone, Mission, Takeoff, TrajectorySettings
 from learn_hil.vcf import VirtualFleet
 from learn_hil.vcf.testing import close, connect, upload_trajectory
-
-pytest.importorskip("cflib")
-from test_vcf_protocol import free_base_port  # noqa: E402
 
 
 def small_mission() -> Mission:

@@ -16,8 +16,6 @@ from learn_hil.mission import Drone, Mission
 from learn_hil.vcf import VirtualFleet
 from learn_hil.vcf.logvars import LOG_INDEX
 
-pytest.importorskip("cflib")
-
 
 def free_base_port(n: int) -> int:
     for _ in range(200):
