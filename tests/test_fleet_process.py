@@ -9,9 +9,9 @@ import sys
 import time
 
 import pytest
+from test_fleet_safety import assert_port_free
 
 from learn_hil.errors import FleetError
-from tests.test_fleet_safety import assert_port_free
 
 
 def _alive(pid: int) -> bool:

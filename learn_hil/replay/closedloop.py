@@ -66,7 +66,14 @@ def resimulate(path_or_recording, controller: str = "learn", *, policy: str | Pa
     flown = analyze_recording(rec)
     grid = flown.pop("_grid")
     dur = float(duration_s) if duration_s is not None else max(rec.duration_s - offset, 0.1)
-    ctrl = make_controller(controller, policy)
+    if controller == "learn" and policy is None and rec.info.get("policy_hash"):
+        # by default the policy that flew (found by its hash, as open-loop replay does)
+        from learn_hil.policy.torch_controller import LearnController
+        from learn_hil.replay.openloop import resolve_policy
+
+        ctrl = LearnController(actor=resolve_policy(rec)[0])
+    else:
+        ctrl = make_controller(controller, policy)
     sim = Simulator(mission, seed=seed, trajectories=[trajs])
     res = run_closed_loop(mission, ctrl, seed=seed, duration_s=dur, sim=sim, with_traversability=False)
     ids = [d.id for d in mission.fleet]

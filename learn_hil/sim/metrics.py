@@ -91,13 +91,15 @@ def _mean_derivative_norm(p: np.ndarray, dt_s: float, order: int, end_idx: np.nd
     """Mean |d^order p / dt^order| per quad over samples before end_idx, (R, N) (nan if too short).
 
     The derivative is a Savitzky-Golay fit of degree order + 1 over an odd window of about
-    `window_s` (at least degree + 2 samples)."""
+    `window_s`, shortened to the trace when it is shorter (and at least degree + 2 samples)."""
     from scipy.signal import savgol_filter
 
     t_len = p.shape[2]
     degree = order + 1
-    window = max(int(round(window_s / dt_s)) | 1, degree + 2 if degree % 2 else degree + 1)
-    if t_len < window:
+    shortest = degree + 2 if degree % 2 else degree + 1  # the smallest odd window above the degree
+    longest = t_len if t_len % 2 else t_len - 1
+    window = min(max(int(round(window_s / dt_s)) | 1, shortest), longest)
+    if window < shortest:
         return np.full(p.shape[:2], np.nan)
     d = savgol_filter(p, window, degree, deriv=order, delta=dt_s, axis=2, mode="interp")
     mag = np.linalg.norm(d, axis=-1)  # (R, N, T)
