@@ -196,3 +196,10 @@ def test_expert_override_keys_checked():
     assert expert_config(cfg).safety_distance_m == pytest.approx(0.2)
     with pytest.raises(TrainConfigError, match="expert.safty"):
         config_from_dict({"expert": {"safty": 0.2}}, "e.yaml")
+
+
+def test_hover_select_margin_parsed():
+    cfg = config_from_dict({"evaluation": {"hover_select_m": 0.05}}, "h.yaml")
+    assert cfg.evaluation.hover_select_m == pytest.approx(0.05)
+    with pytest.raises(TrainConfigError, match="evaluation.hover_select_m"):
+        config_from_dict({"evaluation": {"hover_select_m": "tight"}}, "h.yaml")

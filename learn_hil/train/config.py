@@ -74,6 +74,10 @@ class ScenarioConfig:
     speed_range_mps: tuple[float, float] = (0.3, 0.7)
     height_range_m: tuple[float, float] = (0.5, 1.0)
     density_range: tuple[float, float] = (0.1, 1.0)
+    # turn each paper-scenario world by a random multiple of 90 deg (sim.world.rotate_mission):
+    # the paper's design always flies +x, and the policy's world-frame inputs would leave the
+    # other headings (every swap mission has them) out of distribution
+    random_heading: bool = True
 
 
 @dataclass
@@ -95,6 +99,9 @@ class EvaluationConfig:
     drones: int = 8
     seed: int = 100_000  # held-out seeds start here (training seeds are < 100000)
     scenarios: tuple[str, ...] = ("straight-line", "swap-goal")
+    # best.pt is chosen among checkpoints whose hover.yaml final error is <= this (the shipped
+    # policy's limit is 0.1 m; a smaller value keeps a margin)
+    hover_select_m: float = 0.1
 
 
 @dataclass

@@ -9,6 +9,15 @@ Loss ("mse-clip", default): the squared error between the raw output a (B, 4) an
 t = 2 u_expert - 1, except where the target is saturated (t = +-1): there any a beyond the
 bound gives the same flown thrust (u = 0.5 (clip(a) + 1)), so only a on the wrong side of the
 bound is penalised. "mse" is the plain squared error on a.
+
+Encounter weighting (`dagger.proximity_weight` > 0): samples whose ToF minimum range is below
+`proximity_tof_m` or whose nearest neighbor is closer than `proximity_neighbor_m` weigh
+1 + proximity_weight in the loss (the rare states where imitation errors become collisions).
+
+Warm start (`init_checkpoint`): the actor starts from the checkpoint and its observation
+normalisation is kept frozen (re-fitting it would shift every input of the trained network).
+The dataset keeps the most recent `max_samples` samples plus, when `reservoir_samples` > 0, a
+uniform reservoir of the evicted older ones.
 """
 
 from __future__ import annotations
@@ -27,18 +36,38 @@ from learn_hil.train.rollout import collect_dagger, sample_batch
 SATURATION = 1.0 - 1e-6
 
 
-def imitation_loss(raw, target, kind: str = "mse-clip"):
-    """Mean loss over (B, 4): see the module docstring."""
+def imitation_loss(raw, target, kind: str = "mse-clip", weight=None):
+    """Mean loss over (B, 4): see the module docstring. `weight` (B,) makes it a weighted mean over samples."""
     import torch
 
     if kind == "mse":
-        return torch.mean((raw - target) ** 2)
-    err = raw - target
-    hi = target >= SATURATION
-    lo = target <= -SATURATION
-    err = torch.where(hi, torch.clamp(err, max=0.0), err)
-    err = torch.where(lo, torch.clamp(err, min=0.0), err)
-    return torch.mean(err**2)
+        err = raw - target
+    else:
+        err = raw - target
+        hi = target >= SATURATION
+        lo = target <= -SATURATION
+        err = torch.where(hi, torch.clamp(err, max=0.0), err)
+        err = torch.where(lo, torch.clamp(err, min=0.0), err)
+    if weight is None:
+        return torch.mean(err**2)
+    per_sample = torch.mean(err**2, dim=-1)
+    return torch.sum(per_sample * weight) / torch.clamp(torch.sum(weight), min=1e-12)
+
+
+def encounter_mask(obs: np.ndarray, tof_m: float, neighbor_m: float) -> np.ndarray:
+    """(M,) bool: raw observations (M, 62) near an obstacle (ToF min < tof_m) or a neighbor (|dp| < neighbor_m)."""
+    tof_min = obs[:, layout.TOF_SLICE].min(axis=1)
+    nbr = obs[:, layout.NEIGHBOR_SLICE]
+    dp = nbr[:, 0:3]  # nearest neighbor first
+    return (tof_min < tof_m) | (np.linalg.norm(dp, axis=1) < neighbor_m)
+
+
+def sample_weights(obs: np.ndarray, d) -> np.ndarray | None:
+    """(M,) float32 loss weights of the config `d` (DaggerConfig), or None when unweighted."""
+    if d.proximity_weight <= 0:
+        return None
+    near = encounter_mask(obs, d.proximity_tof_m, d.proximity_neighbor_m)
+    return (1.0 + d.proximity_weight * near).astype(np.float32)
 
 
 def beta_schedule(iteration: int, beta0: float, decay: float, beta_min: float = 0.0) -> float:
@@ -50,30 +79,69 @@ def beta_schedule(iteration: int, beta0: float, decay: float, beta_min: float = 
 
 @dataclass
 class Dataset:
-    """Aggregated samples, capped at `max_samples` (the oldest dropped first)."""
+    """Aggregated samples: the recent window is capped at `max_samples` (the oldest chunks evicted
+    first); evicted samples enter a uniform reservoir of `reservoir` samples (0: dropped)."""
 
     max_samples: int
+    reservoir: int = 0
+    seed: int = 0
     obs: list[np.ndarray] = field(default_factory=list)
     target: list[np.ndarray] = field(default_factory=list)
+    res_obs: np.ndarray | None = None
+    res_target: np.ndarray | None = None
+    seen_evicted: int = 0
 
     def add(self, obs: np.ndarray, target: np.ndarray) -> None:
         self.obs.append(obs)
         self.target.append(target)
-        while len(self) > self.max_samples and len(self.obs) > 1:
-            self.obs.pop(0)
-            self.target.pop(0)
+        while self.recent > self.max_samples and len(self.obs) > 1:
+            self._evict(self.obs.pop(0), self.target.pop(0))
 
-    def __len__(self) -> int:
+    def _evict(self, obs: np.ndarray, target: np.ndarray) -> None:
+        if self.reservoir <= 0:
+            return
+        rng = np.random.default_rng(self.seed + self.seen_evicted)
+        if self.res_obs is None:
+            self.res_obs = np.empty((0, obs.shape[1]), obs.dtype)
+            self.res_target = np.empty((0, target.shape[1]), target.dtype)
+        room = self.reservoir - len(self.res_obs)
+        take = min(room, len(obs))
+        if take > 0:  # fill first
+            idx = rng.choice(len(obs), size=take, replace=False)
+            self.res_obs = np.concatenate([self.res_obs, obs[idx]])
+            self.res_target = np.concatenate([self.res_target, target[idx]])
+        # reservoir sampling (vectorised): evicted sample j (global index n_j) replaces a random slot
+        # with probability reservoir / (n_j + 1)
+        n_j = self.seen_evicted + np.arange(len(obs))
+        keep = rng.random(len(obs)) < self.reservoir / (n_j + 1.0)
+        keep[:take] = False
+        if take > 0:
+            keep[idx] = False
+        slots = rng.integers(0, self.reservoir, size=int(keep.sum()))
+        self.res_obs[slots] = obs[keep]
+        self.res_target[slots] = target[keep]
+        self.seen_evicted += len(obs)
+
+    @property
+    def recent(self) -> int:
         return int(sum(len(o) for o in self.obs))
 
+    def __len__(self) -> int:
+        return self.recent + (0 if self.res_obs is None else len(self.res_obs))
+
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.concatenate(self.obs), np.concatenate(self.target)
+        obs, tgt = list(self.obs), list(self.target)
+        if self.res_obs is not None and len(self.res_obs):
+            obs.append(self.res_obs)
+            tgt.append(self.res_target)
+        return np.concatenate(obs), np.concatenate(tgt)
 
 
 def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: int, lr: float,
         weight_decay: float, loss_kind: str, rng: np.random.Generator, device: str = "cpu",
-        optimizer=None) -> tuple[list[float], object]:
-    """Train `actor` on (obs (M, 62), target (M, 4)); returns (mean loss per epoch, optimizer)."""
+        optimizer=None, weight: np.ndarray | None = None) -> tuple[list[float], object]:
+    """Train `actor` on (obs (M, 62), target (M, 4)), optional per-sample loss `weight` (M,);
+    returns (mean loss per epoch, optimizer)."""
     import torch
 
     actor.train()
@@ -83,6 +151,7 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
         group["lr"] = lr
     x_all = torch.from_numpy(obs).to(device)
     y_all = torch.from_numpy(target).to(device)
+    w_all = None if weight is None else torch.from_numpy(weight).to(device)
     m = len(obs)
     losses = []
     for _ in range(epochs):
@@ -91,7 +160,7 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
         for start in range(0, m, batch_size):
             idx = perm[start:start + batch_size]
             raw, _ = actor(x_all[idx])
-            loss = imitation_loss(raw, y_all[idx], loss_kind)
+            loss = imitation_loss(raw, y_all[idx], loss_kind, None if w_all is None else w_all[idx])
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
@@ -112,15 +181,19 @@ def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device
 
 
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
-               on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None) -> dict:
+               on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None,
+               warm: bool = False) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
-    curves); `max_steps` caps the control steps of each rollout (tests). Returns a summary."""
+    curves); `max_steps` caps the control steps of each rollout (tests). `warm`: the actor is a
+    warm start whose normalisation stays frozen. Returns a summary."""
     from learn_hil.policy.normalization import RunningNormalizer
+    from learn_hil.train.config import expert_config
 
     d = cfg.dagger
     rng = np.random.default_rng(cfg.seed)
-    data = Dataset(d.max_samples)
+    data = Dataset(d.max_samples, d.reservoir_samples, seed=cfg.seed)
     normalizer = RunningNormalizer(layout.OBS_DIM)
+    sbc_config = expert_config(cfg)
     optimizer = None
     history = []
     t_start = time.perf_counter()
@@ -132,31 +205,37 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         for _ in range(d.batches_per_iteration):
             batch = sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization)
             got = collect_dagger(actor, batch, beta=beta, rng=rng, sample_every=d.sample_every, settle_s=d.settle_s,
-                                 mix_segment_steps=d.mix_segment_steps, device=device, max_steps=max_steps)
+                                 mix_segment_steps=d.mix_segment_steps, device=device, max_steps=max_steps,
+                                 expert_config=sbc_config)
             data.add(got.obs, got.target)
-            normalizer.update(got.obs)
+            if not warm:
+                normalizer.update(got.obs)
             fresh_obs.append(got.obs)
             fresh_tgt.append(got.target)
             roll_stats.append(got.stats)
             if on_batch is not None:
                 on_batch(got.stats)
         # loss of the current policy on the states it (and the mixture) just visited: DAgger's on-policy error
-        normalizer.apply_to(actor)
+        if not warm:
+            normalizer.apply_to(actor)
         new_obs, new_tgt = np.concatenate(fresh_obs), np.concatenate(fresh_tgt)
         loss_before = eval_loss(actor, new_obs, new_tgt, d.loss, device)
         frac = it / max(d.iterations - 1, 1)
         lr = math.exp(math.log(d.lr) + frac * (math.log(d.lr_final) - math.log(d.lr)))
         obs, tgt = data.arrays()
+        weight = sample_weights(obs, d)
         t_fit = time.perf_counter()
         losses, optimizer = fit(actor, obs, tgt, epochs=d.epochs, batch_size=d.batch_size, lr=lr,
                                 weight_decay=d.weight_decay, loss_kind=d.loss, rng=rng, device=device,
-                                optimizer=optimizer)
+                                optimizer=optimizer, weight=weight)
         fit_s = time.perf_counter() - t_fit
         roll_s = sum(s["wall_s"] for s in roll_stats)
         drone_steps = sum(s["drone_steps"] for s in roll_stats)
         record = {
             "stage": "dagger", "iteration": it, "beta": beta, "lr": lr, "samples_new": len(new_obs),
-            "dataset": len(obs), "loss_new_before": loss_before, "loss_first_epoch": losses[0],
+            "dataset": len(obs), "encounter_frac": float(encounter_mask(new_obs, d.proximity_tof_m,
+                                                                         d.proximity_neighbor_m).mean()),
+            "loss_new_before": loss_before, "loss_first_epoch": losses[0],
             "loss": losses[-1], "rollout_s": roll_s, "fit_s": fit_s, "iteration_s": time.perf_counter() - t_it,
             "elapsed_s": time.perf_counter() - t_start, "drone_steps_per_s": drone_steps / max(roll_s, 1e-9),
             "samples_per_s": len(new_obs) / max(roll_s, 1e-9),

@@ -72,7 +72,12 @@ def scenario_mission(name: str, n_drones: int, seed: int, rng: np.random.Generat
     if name == "hover":
         return hover_mission(n_drones, rng, seed, speed_mps=min(speed, 0.5), height_m=height)
     density = float(rng.uniform(*sc.density_range))
-    return make_scenario(name, n_drones, seed=seed, height_m=height, speed_mps=speed, density=density)
+    mission = make_scenario(name, n_drones, seed=seed, height_m=height, speed_mps=speed, density=density)
+    if sc.random_heading:
+        from learn_hil.sim.world import rotate_mission
+
+        mission = rotate_mission(mission, int(rng.integers(4)))
+    return mission
 
 
 def randomized_params(rng: np.random.Generator, dr: RandomizationConfig) -> QuadParams:
@@ -143,19 +148,20 @@ class DaggerData:
 
 def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Generator, sample_every: int,
                    settle_s: float, mix_segment_steps: int, device: str = "cpu",
-                   max_steps: int | None = None) -> DaggerData:
+                   max_steps: int | None = None, expert_config=None) -> DaggerData:
     """Fly `batch` with the mixture: each drone follows the expert (SBC, privileged) with
     probability `beta` (re-drawn every `mix_segment_steps` control steps) else the student
     (the actor on onboard observations). Every `sample_every`-th step the student's observation
     (exactly what the actor consumed) is stored with the expert's thrusts as the label.
-    Samples of drones lying on the floor (crashed) are dropped.
+    Samples of drones lying on the floor (crashed) are dropped. `expert_config` (an SBCConfig, or
+    None for the defaults) configures the expert.
     """
     from learn_hil.control import SBCController
     from learn_hil.sim.simulator import Simulator
 
     t0 = time.perf_counter()
     sim = Simulator(batch.missions, seed=batch.seed, params=batch.params, radio=batch.radio)
-    expert = SBCController()
+    expert = SBCController(expert_config)
     expert.reset(sim)
     student = FastStudent(actor, device)
     w, n = sim.shape

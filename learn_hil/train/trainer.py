@@ -7,6 +7,12 @@ Output directory layout::
     out/ckpt_XXX.pt           checkpoint of every iteration (stage 1: dagger_XXX, stage 2: ppo_XXX)
     out/best.pt               the checkpoint with the best held-out score so far
     out/summary.json          history, best iteration and its evaluation
+
+Warm start: with `init_checkpoint` the actor starts from that checkpoint (its path and hash go
+into every checkpoint's meta as init_checkpoint / init_hash). Selection of best.pt: the highest
+held-out score among the evaluated checkpoints whose hover final error is <= HOVER_LIMIT_M
+(or the smaller `evaluation.hover_select_m`)
+(a checkpoint that fails the hover check is only chosen while no other was evaluated).
 """
 
 from __future__ import annotations
@@ -19,6 +25,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from learn_hil.train.config import TrainConfig
+
+HOVER_LIMIT_M = 0.1
 
 
 class CurveLog:
@@ -73,15 +81,30 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
     curves = CurveLog(out / "curves.csv")
-    actor = fresh_actor(seed=cfg.seed, hidden=cfg.hidden).to(device)
-    best = {"score": -1.0, "iteration": None, "path": None, "eval": None}
+    init_meta: dict = {}
+    if cfg.init_checkpoint is not None:
+        from learn_hil.policy.checkpoint import load_checkpoint
+        from learn_hil.train.config import TrainConfigError, resolve_init_checkpoint
+
+        init_path = resolve_init_checkpoint(cfg)
+        actor, ck_meta = load_checkpoint(init_path)
+        if cfg.init_checkpoint_hash is not None and ck_meta["hash"] != cfg.init_checkpoint_hash:
+            raise TrainConfigError(f"{cfg.source_path}: init_checkpoint_hash: {init_path} has hash {ck_meta['hash']}, "
+                                   f"expected {cfg.init_checkpoint_hash}")
+        if actor.hidden != cfg.hidden:
+            raise TrainConfigError(f"{cfg.source_path}: hidden: {cfg.hidden} but {init_path} has {actor.hidden}")
+        init_meta = {"init_checkpoint": str(cfg.init_checkpoint), "init_hash": ck_meta["hash"]}
+        actor = actor.to(device)
+    else:
+        actor = fresh_actor(seed=cfg.seed, hidden=cfg.hidden).to(device)
+    best = {"score": -1.0, "iteration": None, "path": None, "eval": None, "hover_ok": False}
     t0 = time.perf_counter()
     e = cfg.evaluation
 
     def checkpoint_and_eval(record: dict, name: str, last: bool) -> None:
         ck_path = out / f"{name}.pt"
         meta = {"seed": cfg.seed, "config": cfg.to_dict(), "stage": record["stage"], "iteration": record["iteration"],
-                "loss": record.get("loss")}
+                "loss": record.get("loss"), **init_meta}
         record["hash"] = save_checkpoint(ck_path, actor.to("cpu"), meta=meta)
         actor.to(device)
         if evaluate and (record["iteration"] % e.every == 0 or last):
@@ -93,9 +116,12 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
             record.update(flat_eval(res))
             record.update({"eval_score": s, "hover_max_error_m": hov["max_error_last_m"],
                            "eval_s": time.perf_counter() - t_e})
-            if s > best["score"] or (s == best["score"] and hov["max_error_last_m"] < 0.1):
+            hover_ok = hov["final_error_m"] <= min(HOVER_LIMIT_M, e.hover_select_m)
+            record["hover_final_error_m"] = hov["final_error_m"]
+            better = (hover_ok and not best["hover_ok"]) or (hover_ok == best["hover_ok"] and s > best["score"])
+            if better:
                 best.update(score=s, iteration=f"{record['stage']}:{record['iteration']}", path=str(ck_path),
-                            eval=res, hover=hov)
+                            eval=res, hover=hov, hover_ok=hover_ok)
                 save_checkpoint(out / "best.pt", actor.to("cpu"), meta={**meta, "eval_score": s})
                 actor.to(device)
         record["elapsed_total_s"] = time.perf_counter() - t0
@@ -112,7 +138,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
 
     summary: dict = {"config": cfg.to_dict()}
     stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
-                        max_steps=max_steps)
+                        max_steps=max_steps, warm=cfg.init_checkpoint is not None)
     summary["dagger"] = stage1["history"]
     if cfg.ppo.enabled:
         from learn_hil.train.ppo import run_ppo
