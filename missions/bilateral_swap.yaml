@@ -31,7 +31,10 @@ world:
     - [0.0, 1.75, 0.10]
     - [0.0, -1.75, 0.10]
 
-policy: {controller: learn, control_rate_hz: 100}
+# The shipped LEARN policy (learn_hil/policies/default.pt) was trained on the paper's benchmark
+# headings (+x traverses) and does not yet fly this multi-heading swap (see README, Evaluation):
+# the SBC baseline flies it by default. Fly the policy with `--controller learn`.
+policy: {controller: sbc, control_rate_hz: 100}
 radio: {neighbor_rate_hz: 50, k_nearest: 2}
 telemetry: {rate_hz: 100, rerun: true}
 safety:

@@ -20,3 +20,8 @@ world:
     - [0.0, 0.6, 0.10]
     - [-0.52, -0.3, 0.10]
     - [0.52, -0.3, 0.10]
+
+# The shipped LEARN policy (learn_hil/policies/default.pt) was trained on the paper's benchmark
+# headings (+x traverses) and does not yet fly this multi-heading swap (see README, Evaluation):
+# the SBC baseline flies it by default. Fly the policy with `--controller learn`.
+policy: {controller: sbc, control_rate_hz: 100}

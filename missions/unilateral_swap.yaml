@@ -24,3 +24,8 @@ world:
     - [0.0, -0.40, 0.10]    # 0.5 m gap at y = -0.75 between this one and the next
     - [0.0, -1.10, 0.10]
     - [0.0, -1.60, 0.10]
+
+# The shipped LEARN policy (learn_hil/policies/default.pt) was trained on the paper's benchmark
+# headings (+x traverses) and does not yet fly this multi-heading swap (see README, Evaluation):
+# the SBC baseline flies it by default. Fly the policy with `--controller learn`.
+policy: {controller: sbc, control_rate_hz: 100}

@@ -16,6 +16,26 @@ def _load(mission_path: Path):
     return load_mission(mission_path)
 
 
+def _with_controller(mission, controller: str | None, policy: Path | None):
+    """The mission with its policy section overridden from the command line (recorded as flown)."""
+    import dataclasses
+
+    from learn_hil.errors import MissionError
+
+    if controller is None and policy is None:
+        return mission
+    if controller is not None and controller not in ("learn", "sbc", "tracking"):
+        raise MissionError(f"--controller {controller!r}: expected learn, sbc or tracking")
+    if policy is not None and controller not in (None, "learn"):
+        raise MissionError(f"--policy flies the learned policy; it cannot go with --controller {controller}")
+    if policy is not None and not policy.is_file():
+        raise MissionError("policy checkpoint not found", file=str(policy))
+    settings = dataclasses.replace(mission.policy, controller=controller or "learn",
+                                   checkpoint=str(policy) if policy is not None else mission.policy.checkpoint)
+    # source_text=None: the recording then carries the mission as flown, not the file's text
+    return dataclasses.replace(mission, policy=settings, source_text=None)
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     @app.command("fly")
     def fly(
@@ -24,6 +44,10 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         out: Path = typer.Option(Path("logs"), "--out", help="folder for the recording"),
         viewer: str = typer.Option("none", help="web | spawn | none (live Rerun viewer)"),
         json_out: bool = typer.Option(False, "--json", help="print the summary as JSON (no progress)"),
+        controller: str | None = typer.Option(None, help="learn | sbc | tracking: override the mission's "
+                                              "policy.controller"),
+        policy: Path | None = typer.Option(None, "--policy", help="policy checkpoint to fly (implies "
+                                           "--controller learn; default: the mission's, else the shipped one)"),
     ) -> None:
         """Fly a mission on real Crazyflies or the virtual fleet; record logs/<utc>_<mission>.mcap."""
         from learn_hil.cli._common import print_json, print_table
@@ -35,7 +59,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             raise FleetError(f"--backend {backend!r} is unknown; expected one of {', '.join(BACKENDS)}")
         if viewer not in ("web", "spawn", "none"):
             raise FleetError(f"--viewer {viewer!r} is unknown; expected web, spawn or none")
-        mission = _load(mission_path)
+        mission = _with_controller(_load(mission_path), controller, policy)
         summary = run_mission(mission, backend=backend, out_dir=out, viewer=viewer, progress=not json_out)
         if json_out:
             print_json(summary.to_dict())
