@@ -75,11 +75,10 @@ def test_flight_records_onboard_params_and_who_flew(bilateral_flight, ccore_hove
     info = read_recording(bilateral_flight.log_path).info
     assert info["thrust_offset"] == "0.0" and info["tof_alpha"] == "1.0" and info["stale_ms"] == "500"
     params = json.loads(info["onboard_params"])
-    assert set(params) == {"1", "2", "3", "4"} and params["1"]["stabilizer.controller"] == "6"
-    # no trained policy shipped and none named: the virtual drones carry no policy (hash 0): classic
-    who = json.loads(info["flight_controller"])
-    if bilateral_flight.summary.drones[0].policy_hash == "00000000":
-        assert set(who.values()) == {"classic"}
+    # bilateral_swap.yaml flies the SBC baseline (policy.controller: sbc): the stock controller slot
+    assert bilateral_flight.mission.policy.controller == "sbc"
+    assert set(params) == {"1", "2", "3", "4"} and params["1"]["stabilizer.controller"] == "1"
+    assert set(json.loads(info["flight_controller"]).values()) == {"classic"}
     info = read_recording(ccore_hover_flight.log_path).info
     assert json.loads(info["flight_controller"]) == {"1": "learn"}
     assert int(json.loads(info["onboard_params"])["1"]["learn.hash"]) == int(info["policy_hash"], 16)
@@ -138,3 +137,28 @@ def test_radio_backend_without_a_crazyradio_refuses(tmp_path):
     with pytest.raises(FleetError, match="Crazyradio"):
         run_mission(mission, backend="radio", out_dir=tmp_path, progress=False)
     assert not list(tmp_path.glob("*.mcap"))  # refused before any recording or link
+
+
+def test_fly_controller_override_is_recorded_as_flown_and_checked(tmp_path, capsys):
+    from learn_hil.cli.fly import _with_controller
+    from learn_hil.errors import MissionError
+    from learn_hil.mission import load_mission
+
+    m = load_mission(MISSIONS / "bilateral_swap.yaml")
+    assert _with_controller(m, None, None) is m
+    learn = _with_controller(m, "learn", None)
+    assert learn.policy.controller == "learn" and learn.source_text is None  # the recording dumps it as flown
+    ckpt = tmp_path / "p.pt"
+    from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
+
+    save_checkpoint(ckpt, fresh_actor(0))
+    named = _with_controller(m, None, ckpt)
+    assert named.policy.controller == "learn" and named.policy.checkpoint == str(ckpt)
+    with pytest.raises(MissionError, match="--policy flies the learned policy"):
+        _with_controller(m, "sbc", ckpt)
+    for argv in (["fly", str(MISSIONS / "hover.yaml"), "--controller", "pid"],
+                 ["fly", str(MISSIONS / "hover.yaml"), "--policy", str(tmp_path / "missing.pt")]):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2
+    assert "expected learn, sbc or tracking" in capsys.readouterr().err
