@@ -11,7 +11,6 @@ before the first link opens; the recording is closed on every exit path.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -36,58 +35,10 @@ from learn_hil.fleet.preflight import (
 from learn_hil.fleet.progress import Progress
 from learn_hil.fleet.recording import Clock, log_path, onboard_metadata, open_recorder
 from learn_hil.fleet.state import DroneState
+from learn_hil.fleet.summary import LANDED_Z_M, FlightSummary, drone_summaries
 from learn_hil.fleet.upload import pack_trajectory, upload_trajectory
 
 LOOP_PERIOD_S = 0.05
-LANDED_Z_M = 0.1
-
-
-@dataclass
-class DroneSummary:
-    id: int
-    name: str
-    uri: str
-    status: str  # landed | lost | airborne | not flown
-    connect_s: float | None
-    final_pos_m: list[float]
-    goal_m: list[float]
-    landing_error_xy_m: float
-    max_tracking_error_m: float
-    min_battery_v: float
-    log_packets: int
-    log_rows: int
-    incomplete_rows: int
-    policy_hash: str | None = None
-
-
-@dataclass
-class FlightSummary:
-    mission: str
-    backend: str
-    outcome: str  # completed | aborted | failed
-    reason: str
-    log_path: str | None
-    duration_s: float
-    drones: list[DroneSummary]
-    events: list[dict]
-    min_separation_m: float
-    collisions: int
-    log_rate_hz: float
-    log_blocks: int
-    timings_s: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def all_landed(self) -> bool:
-        return all(d.status == "landed" for d in self.drones)
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    def table(self) -> tuple[list[str], list[list]]:
-        headers = ["drone", "status", "land err xy m", "max track err m", "min bat V", "log rows", "connect s"]
-        rows = [[d.name, d.status, d.landing_error_xy_m, d.max_tracking_error_m, d.min_battery_v, d.log_rows,
-                 d.connect_s if d.connect_s is not None else "-"] for d in self.drones]
-        return headers, rows
 
 
 class _Flight:
@@ -342,29 +293,6 @@ class _Flight:
         return "aborted", reason
 
 
-def _summaries(flight: _Flight | None, states: list[DroneState], mission) -> list[DroneSummary]:
-    out = []
-    for s in states:
-        pos = s.pos_m
-        goal = np.asarray(s.drone.goal_m, dtype=float)
-        did = s.link.drone_id
-        landed = np.isfinite(pos).all() and pos[2] < LANDED_Z_M and s.status != "lost"
-        status = "lost" if s.status == "lost" else ("landed" if landed else "airborne")
-        if flight is None or not flight.airborne:
-            status = "not flown"
-        err = float(np.hypot(*(pos[:2] - goal[:2]))) if np.isfinite(pos).all() else float("nan")
-        out.append(DroneSummary(
-            id=did, name=s.name, uri=s.link.uri, status=status, connect_s=s.link.connect_s,
-            final_pos_m=[round(float(v), 4) for v in pos], goal_m=goal.tolist(), landing_error_xy_m=err,
-            max_tracking_error_m=s.max_track_err_m,
-            min_battery_v=(flight.min_battery[did] if flight and np.isfinite(flight.min_battery[did]) else s.battery_v),
-            log_packets=sum(s.assembler.packets.values()) if s.assembler else 0,
-            log_rows=flight.rows[did] if flight else 0,
-            incomplete_rows=s.assembler.incomplete_rows if s.assembler else 0,
-            policy_hash=s.reported_hash))
-    return out
-
-
 def prepare(mission, backend: str) -> tuple[str, dict, dict, tuple[str | None, str]]:
     """Everything checked before a drone moves: backend, plans, packing, policy hash."""
     from learn_hil.trajectory import plan_mission
@@ -485,7 +413,7 @@ def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs",
                 open_rec().close()
     summary = FlightSummary(
         mission=mission.name, backend=resolved, outcome=outcome, reason=reason,
-        log_path=str(recorder.path), duration_s=clock(), drones=_summaries(flight, states, mission),
+        log_path=str(recorder.path), duration_s=clock(), drones=drone_summaries(flight, states, mission),
         events=flight.events if flight else [], min_separation_m=flight.min_sep_m if flight else float("inf"),
         collisions=flight.collisions if flight else 0, log_rate_hz=plan.rate_hz, log_blocks=len(plan.blocks),
         timings_s={k: round(v, 3) for k, v in timings.items()})

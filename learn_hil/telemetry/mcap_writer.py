@@ -41,65 +41,24 @@ from mcap.records import (
 
 from learn_hil.errors import TelemetryError
 from learn_hil.telemetry import schema, topics
-
-_NS = 1_000_000_000
-MAGIC = b"\x89MCAP0\r\n"
-# Message record header: opcode, record length, channel id, sequence, log time, publish time.
-_MSG_HEAD = [("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("seq", "<u4"), ("log", "<u8"),
-             ("pub", "<u8")]
-MSG_HEAD_BYTES = 31
-_VARINT_MAX = 5  # bytes: timestamps' seconds < 2**35 and nanos < 2**30 fit
-
-
-def time_ns(t_s: float) -> int:
-    """Flight time in seconds -> MCAP log time in ns (negative clamps to 0)."""
-    return max(0, int(round(t_s * _NS)))
-
-
-def times_ns(t_s: np.ndarray) -> np.ndarray:
-    """Vectorised `time_ns`: (n,) seconds -> (n,) int64 ns."""
-    return np.maximum(np.rint(np.asarray(t_s, np.float64) * _NS), 0).astype(np.int64)
-
-
-def _stamp(msg, t_s: float) -> None:
-    ns = time_ns(t_s)
-    msg.timestamp.seconds = ns // _NS
-    msg.timestamp.nanos = ns % _NS
-
-
-def varints(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Protobuf varints of (n,) non-negative ints < 2**35 -> bytes (n, 5) uint8 and lengths (n,)."""
-    v = np.asarray(values, np.uint64)
-    shifts = np.arange(_VARINT_MAX, dtype=np.uint64) * np.uint64(7)
-    groups = ((v[:, None] >> shifts) & np.uint64(0x7F)).astype(np.uint8)
-    length = 1 + (v[:, None] >= (np.uint64(1) << shifts[1:])).sum(axis=1)
-    groups[np.arange(_VARINT_MAX) < (length[:, None] - 1)] |= 0x80
-    return groups, length
-
-
-class _PendingChunk:
-    """Message records of the chunk in progress, as byte blocks plus their index entries."""
-
-    def __init__(self) -> None:
-        self.blocks: list[bytes] = []
-        self.size = 0
-        self.index: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}  # channel -> [(log ns, offset)]
-        self.count = 0
-        self.t0_ns = -1
-        self.t1_ns = 0
-
-    def add(self, cid: int, log_ns: np.ndarray, sizes: np.ndarray, block: bytes) -> None:
-        offsets = np.empty(len(sizes), np.int64)
-        offsets[0] = self.size
-        np.cumsum(sizes[:-1], out=offsets[1:])
-        offsets[1:] += self.size
-        self.index.setdefault(cid, []).append((log_ns, offsets))
-        self.blocks.append(block)
-        self.size += len(block)
-        self.count += len(sizes)
-        lo, hi = int(log_ns.min()), int(log_ns.max())
-        self.t0_ns = lo if self.t0_ns < 0 else min(self.t0_ns, lo)
-        self.t1_ns = max(self.t1_ns, hi)
+from learn_hil.telemetry.mcap_records import (
+    MAGIC,
+    MSG_HEAD_BYTES,
+    MSG_HEAD_FIELDS,
+    NS_PER_S,
+    TF_GEO,
+    TF_GEO_TEMPLATE,
+    TF_HEAD,
+    VARINT_MAX_BYTES,
+    PendingChunk,
+    box_edges,
+    message_dtype,
+    stamp,
+    tf_tail,
+    time_ns,
+    times_ns,
+    varints,
+)
 
 
 class McapFlightWriter:
@@ -131,7 +90,7 @@ class McapFlightWriter:
         self._classes: dict[str, type] = {}
         self._channels: dict[str, int] = {}
         self._seq: dict[int, int] = {}
-        self._chunk = _PendingChunk()
+        self._chunk = PendingChunk()
         self._pending_t0: float | None = None
         self._pending_t1 = 0.0
         self._pending_wall0 = 0.0
@@ -208,7 +167,7 @@ class McapFlightWriter:
 
     def _add(self, cid: int, t_ns: int, data: bytes, t_s: float) -> None:
         """One message (events, scene, plans)."""
-        head = np.zeros(1, _MSG_HEAD)
+        head = np.zeros(1, MSG_HEAD_FIELDS)
         head[0] = (Opcode.MESSAGE, len(data) + MSG_HEAD_BYTES - 9, cid, self._seq[cid], t_ns, t_ns)
         self._add_block(cid, np.array([t_ns], np.int64), np.array([t_s]), np.array([len(data)], np.int64),
                         head.tobytes() + data)
@@ -253,7 +212,7 @@ class McapFlightWriter:
         lay = schema.layout_for_mask(schema.mask_of(columns))
         cid = self.channel(topics.telemetry_topic(frame), topics.SAMPLE_SCHEMA)
         t_ns = times_ns(t)
-        rec = self._headers(cid, t_ns, lay.size, _message_dtype(lay))
+        rec = self._headers(cid, t_ns, lay.size, message_dtype(lay))
         data = rec["data"]
         data[:] = lay.template_row
         data["drone"] = drone_id
@@ -275,39 +234,39 @@ class McapFlightWriter:
         pos = np.asarray(columns["pos_m"], np.float64)
         quat = (np.asarray(columns["quat_xyzw"], np.float64) if "quat_xyzw" in columns
                 else np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)))
-        tail = _tf_tail(frame)
-        geo = np.zeros(n, _TF_GEO)
-        geo[:] = _TF_GEO_TEMPLATE
+        tail = tf_tail(frame)
+        geo = np.zeros(n, TF_GEO)
+        geo[:] = TF_GEO_TEMPLATE
         geo["t"]["v"] = pos
         geo["q"]["v"] = quat
-        sec, nanos = np.divmod(t_ns, _NS)
+        sec, nanos = np.divmod(t_ns, NS_PER_S)
         sec_b, sec_len = varints(sec)
         ns_b, ns_len = varints(nanos)
         sec_len = np.where(sec > 0, sec_len + 1, 0)  # proto3: a zero field is omitted
         ns_len = np.where(nanos > 0, ns_len + 1, 0)
         stamp_len = sec_len + ns_len
-        inner_len = 2 + stamp_len + len(tail) + _TF_GEO.itemsize
+        inner_len = 2 + stamp_len + len(tail) + TF_GEO.itemsize
         if int(inner_len.max()) >= 0x80:  # a long frame name: one-byte lengths do not fit
             raise TelemetryError(f"frame name {frame!r} too long for /tf")
         payload = 2 + inner_len
-        width = MSG_HEAD_BYTES + 4 + 2 * (1 + _VARINT_MAX) + len(tail) + _TF_GEO.itemsize
+        width = MSG_HEAD_BYTES + 4 + 2 * (1 + VARINT_MAX_BYTES) + len(tail) + TF_GEO.itemsize
         rows = np.empty((n, width), np.uint8)
-        head = self._headers(cid, t_ns, payload, _TF_HEAD)
+        head = self._headers(cid, t_ns, payload, TF_HEAD)
         head["p"] = np.column_stack([np.full(n, 0x0A), inner_len, np.full(n, 0x0A), stamp_len])
         rows[:, :MSG_HEAD_BYTES + 4] = head.view(np.uint8).reshape(n, -1)
         o = MSG_HEAD_BYTES + 4
         rows[:, o] = 0x08
-        rows[:, o + 1:o + 1 + _VARINT_MAX] = sec_b
-        o += 1 + _VARINT_MAX
+        rows[:, o + 1:o + 1 + VARINT_MAX_BYTES] = sec_b
+        o += 1 + VARINT_MAX_BYTES
         rows[:, o] = 0x10
-        rows[:, o + 1:o + 1 + _VARINT_MAX] = ns_b
-        o += 1 + _VARINT_MAX
+        rows[:, o + 1:o + 1 + VARINT_MAX_BYTES] = ns_b
+        o += 1 + VARINT_MAX_BYTES
         rows[:, o:o + len(tail)] = np.frombuffer(tail, np.uint8)
         rows[:, o + len(tail):] = geo.view(np.uint8).reshape(n, -1)
         keep = np.ones((n, width), bool)
-        lane = np.arange(1 + _VARINT_MAX)
-        keep[:, MSG_HEAD_BYTES + 4:o - 1 - _VARINT_MAX] = lane < sec_len[:, None]
-        keep[:, o - 1 - _VARINT_MAX:o] = lane < ns_len[:, None]
+        lane = np.arange(1 + VARINT_MAX_BYTES)
+        keep[:, MSG_HEAD_BYTES + 4:o - 1 - VARINT_MAX_BYTES] = lane < sec_len[:, None]
+        keep[:, o - 1 - VARINT_MAX_BYTES:o] = lane < ns_len[:, None]
         self._add_block(cid, t_ns, t, payload.astype(np.int64), rows[keep])
 
     def write_event(self, t_s: float, level: str, text: str, name: str = "learn-hil") -> None:
@@ -316,7 +275,7 @@ class McapFlightWriter:
         if lvl is None:
             raise TelemetryError(f"event level {level!r}: expected one of {sorted(topics.LOG_LEVELS)}")
         msg = cls(level=lvl, message=text, name=name)
-        _stamp(msg, t_s)
+        stamp(msg, t_s)
         self._add(self.channel(topics.TOPIC_LOG, topics.SCHEMA_LOG), time_ns(t_s), msg.SerializeToString(), t_s)
 
     def write_scene(self, t_s: float, cylinders: np.ndarray, room_size_m, height_m: float | None = None) -> None:
@@ -327,7 +286,7 @@ class McapFlightWriter:
         h = sz if height_m is None else float(height_m)
         msg = cls()
         ent = msg.entities.add(frame_id=topics.WORLD_FRAME, id="obstacles", frame_locked=True)
-        _stamp(ent, t_s)
+        stamp(ent, t_s)
         for k, (x, y, r) in enumerate(np.asarray(cylinders, np.float64).reshape(-1, 3).tolist()):
             cyl = ent.cylinders.add(pose=Pose(position=Vector3(x=x, y=y, z=h / 2),
                                               orientation=Quaternion(x=0, y=0, z=0, w=1)),
@@ -335,12 +294,12 @@ class McapFlightWriter:
             cyl.color.r, cyl.color.g, cyl.color.b, cyl.color.a = 0.55, 0.35, 0.2, 0.9
             ent.metadata.add(key=f"cylinder{k}", value=f"x={x:.3f} y={y:.3f} r={r:.3f}")
         room = msg.entities.add(frame_id=topics.WORLD_FRAME, id="room", frame_locked=True)
-        _stamp(room, t_s)
+        stamp(room, t_s)
         line = room.lines.add(type=2, thickness=0.02, scale_invariant=False)  # LINE_LIST
         line.pose.orientation.w = 1.0
         line.color.r = line.color.g = line.color.b = 0.6
         line.color.a = 1.0
-        for a, b in _box_edges(sx, sy, sz):
+        for a, b in box_edges(sx, sy, sz):
             line.points.add(x=a[0], y=a[1], z=a[2])
             line.points.add(x=b[0], y=b[1], z=b[2])
         self._add(self.channel(topics.TOPIC_OBSTACLES, topics.SCHEMA_SCENE_UPDATE), time_ns(t_s),
@@ -350,7 +309,7 @@ class McapFlightWriter:
         """Planned path of one drone: positions (m, 3) and yaws (m,) as PosesInFrame."""
         cls = self._classes[topics.SCHEMA_POSES_IN_FRAME]
         msg = cls(frame_id=topics.WORLD_FRAME)
-        _stamp(msg, t_s)
+        stamp(msg, t_s)
         for p, yaw in zip(np.asarray(positions_m, np.float64).tolist(), np.asarray(yaw_rad).tolist(), strict=True):
             pose = msg.poses.add()
             pose.position.x, pose.position.y, pose.position.z = p
@@ -384,7 +343,7 @@ class McapFlightWriter:
         chunk = self._chunk
         if not chunk.count:
             return
-        self._chunk = _PendingChunk()
+        self._chunk = PendingChunk()
         raw = b"".join(chunk.blocks)
         data = self._zstd.compress(raw)
         comp = b"zstd"
@@ -467,58 +426,3 @@ class McapFlightWriter:
         self._file.write(MAGIC)
         self._file.close()
         self.closed = True
-
-
-_TF_GEO = np.dtype([("h4", "u1", (2,)), ("t", [("tag", "u1"), ("v", "<f8")], (3,)),
-                    ("h5", "u1", (2,)), ("q", [("tag", "u1"), ("v", "<f8")], (4,))])
-_TF_GEO_TEMPLATE = np.zeros(1, _TF_GEO)[0]
-_TF_GEO_TEMPLATE["h4"] = (0x22, 27)
-_TF_GEO_TEMPLATE["t"]["tag"] = (0x09, 0x11, 0x19)
-_TF_GEO_TEMPLATE["h5"] = (0x2A, 36)
-_TF_GEO_TEMPLATE["q"]["tag"] = (0x09, 0x11, 0x19, 0x21)
-_TF_HEAD = np.dtype(_MSG_HEAD + [("p", "u1", (4,))])
-_MESSAGE_DTYPES: dict[int, np.dtype] = {}
-_TF_TAILS: dict[str, bytes] = {}
-
-
-def _message_dtype(lay) -> np.dtype:
-    """Message record = 31-byte header + one DroneSample of layout `lay` (packed)."""
-    dt = _MESSAGE_DTYPES.get(lay.mask)
-    if dt is None:
-        dt = _MESSAGE_DTYPES[lay.mask] = np.dtype(_MSG_HEAD + [("data", lay.dtype)])
-    return dt
-
-
-def _tf_tail(frame: str) -> bytes:
-    tail = _TF_TAILS.get(frame)
-    if tail is None:
-        tail = _TF_TAILS[frame] = _pb_string(2, topics.WORLD_FRAME) + _pb_string(3, frame)
-    return tail
-
-
-def _varint(value: int) -> bytes:
-    if value < 0x80:
-        return bytes((value,))
-    out = bytearray()
-    while value >= 0x80:
-        out.append((value & 0x7F) | 0x80)
-        value >>= 7
-    out.append(value)
-    return bytes(out)
-
-
-def _pb_string(number: int, text: str) -> bytes:
-    data = text.encode()
-    return _varint(number << 3 | 2) + _varint(len(data)) + data
-
-
-def _box_edges(sx: float, sy: float, sz: float) -> list[tuple[tuple[float, float, float], ...]]:
-    """The 12 edges of the room box [-sx/2, sx/2] x [-sy/2, sy/2] x [0, sz]."""
-    xs, ys, zs = (-sx / 2, sx / 2), (-sy / 2, sy / 2), (0.0, sz)
-    corners = [(x, y, z) for x in xs for y in ys for z in zs]
-    edges = []
-    for i, a in enumerate(corners):
-        for b in corners[i + 1:]:
-            if sum(u != v for u, v in zip(a, b, strict=True)) == 1:
-                edges.append((a, b))
-    return edges
