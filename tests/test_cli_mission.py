@@ -104,3 +104,14 @@ def test_console_entry_point_exit_code_via_subprocess():
     proc = subprocess.run([sys.executable, "-m", "learn_hil", "plan", "missions/bilateral_swap.yaml", "--json"],
                           capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert proc.returncode == 0 and json.loads(proc.stdout)["mission"] == "bilateral_swap"
+
+
+def test_usage_errors_are_one_message_and_exit_2_not_a_traceback(capsys):
+    from learn_hil.cli import main
+
+    for argv in (["plan", "--no-such-option"], ["sim", "missions/hover.yaml", "--trials", "x"], ["fly"]):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2, argv
+        err = capsys.readouterr().err
+        assert "Error:" in err and "Traceback" not in err, err

@@ -7,11 +7,10 @@ import time
 
 import numpy as np
 import pytest
-from test_vcf_protocol import free_base_port  # noqa: E402
+from test_vcf_protocol import free_base_port, open_link, write_and_read_back  # noqa: E402
 
 from learn_hil.mission import Drone, Mission, Takeoff, TrajectorySettings
 from learn_hil.vcf import VirtualFleet
-from learn_hil.vcf.testing import close, connect, upload_trajectory
 
 
 def small_mission() -> Mission:
@@ -32,7 +31,8 @@ def flown():
     trajs = plan_mission(m)
     out: dict = {"log": [], "readback": []}
     with VirtualFleet(m, base_port=free_base_port(2), controller="sbc") as fleet:
-        cfs = [connect(u, timeout_s=10) for u in fleet.uris]
+        links = [open_link(u) for u in fleet.uris]
+        cfs = [link.cf for link in links]
         try:
             lc = LogConfig("fast", period_in_ms=10)
             for v in ("stateEstimate.x", "stateEstimate.z", "learnInfo.step", "pm.vbat"):
@@ -40,9 +40,10 @@ def flown():
             lc.data_received_cb.add_callback(lambda ts, data, _c: out["log"].append((ts, data)))
             cfs[0].log.add_config(lc)
             lc.start()
-            for d, cf in zip(m.fleet, cfs, strict=True):
+            for d, link in zip(m.fleet, links, strict=True):
+                cf = link.cf
                 data = pack_poly4d(trajs[d.id])
-                out["readback"].append(upload_trajectory(cf, data))
+                out["readback"].append(write_and_read_back(link, data))
                 cf.high_level_commander.define_trajectory(1, 0, len(data) // 132)
             for cf in cfs:
                 cf.high_level_commander.takeoff(0.5, 1.0)
@@ -61,8 +62,8 @@ def flown():
             out["status"] = fleet.status()
             out["errors"] = [d.hlc.errors for d in fleet.drones]
         finally:
-            for cf in cfs:
-                close(cf)
+            for link in links:
+                link.close()
     out["goals"] = np.array([d.goal_m for d in m.fleet])
     return out
 
@@ -97,7 +98,8 @@ def test_log_100hz_through_cflib(flown):
 def test_silent_drone_stops_answering():
     m = small_mission()
     with VirtualFleet(m, base_port=free_base_port(2), controller="tracking") as fleet:
-        cf = connect(fleet.uris[1], timeout_s=10)
+        link = open_link(fleet.uris[1])
+        cf = link.cf
         lost = threading.Event()
         cf.connection_lost.add_callback(lambda *_: lost.set())
         cf.high_level_commander.takeoff(0.5, 1.0)
@@ -108,7 +110,7 @@ def test_silent_drone_stops_answering():
         assert fleet.drones[1].rx_packets > 0 and not fleet.drones[1].blocks.blocks
         assert fleet.positions()[1, 2] > 0.4
         assert fleet.drones[1].supervisor.bitfield() & (1 << 4)  # still flying
-        close(cf)
+        link.close()
 
 
 def test_learn_controller_runs_the_c_core():
@@ -116,11 +118,11 @@ def test_learn_controller_runs_the_c_core():
     is filled by P2P packets, and stabilizer.controller = 1 hands over to the SBC/tracking."""
     from learn_hil import wire
     from learn_hil.vcf.logvars import LOG_INDEX, group_slice
-    from learn_hil.vcf.testing import set_param
 
     m = small_mission()
     with VirtualFleet(m, base_port=free_base_port(2), controller="learn") as fleet:
-        cf = connect(fleet.uris[0], timeout_s=15)
+        link = open_link(fleet.uris[0], timeout_s=15)
+        cf = link.cf
         try:
             assert int(cf.param.get_value("learn.hash")) == int(fleet.flight.policy_hash, 16)
             assert cf.param.get_value("stabilizer.controller") == str(wire.CONTROLLER_LEARN)
@@ -131,11 +133,11 @@ def test_learn_controller_runs_the_c_core():
             assert snap[LOG_INDEX["learnInfo.nbrCount"]] == 1  # heard the other drone over P2P
             att = snap[group_slice("learnOut")][4:].reshape(3, 3)
             assert np.allclose(att.sum(axis=1), 1.0, atol=1e-4)
-            assert set_param(cf, "stabilizer.controller", wire.CONTROLLER_PID) == "1"
+            assert link.set_param("stabilizer.controller", wire.CONTROLLER_PID, 2.0) == "1"
             time.sleep(0.1)
             assert fleet.drones[0].snapshot[LOG_INDEX["learnInfo.mode"]] == wire.MODE_CLASSIC
         finally:
-            close(cf)
+            link.close()
 
 
 def _stepped_fleet(controller: str) -> VirtualFleet:

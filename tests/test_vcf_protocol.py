@@ -17,6 +17,22 @@ from learn_hil.vcf import VirtualFleet
 from learn_hil.vcf.logvars import LOG_INDEX
 
 
+def open_link(uri: str, timeout_s: float = 10.0, cache_dir=None):
+    """A fully connected link through the fleet's DroneLink (no TOC cache unless given)."""
+    from learn_hil.fleet.connect import DroneLink
+
+    link = DroneLink(uri, cache_dir=cache_dir)
+    link.open(timeout_s)
+    return link
+
+
+def write_and_read_back(link, data: bytes, timeout_s: float = 5.0) -> bool:
+    """Write `data` to the trajectory memory at 0 and compare what reads back."""
+    mem = link.trajectory_memory()
+    link.write_memory(mem, 0, data, timeout_s)
+    return link.read_memory(mem, 0, len(data), timeout_s) == bytes(data)
+
+
 def free_base_port(n: int) -> int:
     for _ in range(200):
         base = random.randint(22000, 40000)
@@ -252,30 +268,27 @@ def test_faults_latency_silent_battery(fleet):
 
 
 def test_cflib_connect_params_cached(tmp_path, fleet):
-    from learn_hil.vcf.testing import close, connect, set_param
-
-    cf = connect(fleet.uris[0], cache_dir=tmp_path)
+    link = open_link(fleet.uris[0], cache_dir=tmp_path)
+    cf = link.cf
     try:
         assert cf.param.get_value("stabilizer.controller") == "1"
         assert int(cf.param.get_value("learn.hash")) == 0
-        assert set_param(cf, "learn.thrustOff", 0.05).startswith("0.05")
+        assert link.set_param("learn.thrustOff", 0.05, 2.0).startswith("0.05")
         assert abs(fleet.drones[0].params["learn.thrustOff"] - 0.05) < 1e-6
         with pytest.raises(AttributeError):
             cf.param.set_value("learn.hash", 1)
         assert "stateEstimate.x" in [f"{g}.{n}" for g in cf.log.toc.toc for n in cf.log.toc.toc[g]]
     finally:
-        close(cf)
+        link.close()
     assert len(os.listdir(tmp_path)) == 2  # log and param TOCs cached under different CRCs
-    cf = connect(fleet.uris[0], cache_dir=tmp_path)
+    link = open_link(fleet.uris[0], cache_dir=tmp_path)
     try:
-        assert cf.param.get_value("learn.ctrlHz") == "100"
+        assert link.cf.param.get_value("learn.ctrlHz") == "100"
     finally:
-        close(cf)
+        link.close()
 
 
 def test_param_misc_and_push(fleet):
-    from learn_hil.vcf.testing import close, connect
-
     raw = Raw(fleet.ports[0])
     toc = fleet.drones[0].params.toc
     i = toc.ids["learn.ablateNbr"]
@@ -294,7 +307,8 @@ def test_param_misc_and_push(fleet):
     bits = raw.rpc(9, 0, b"\x02")  # single-bit request: armed
     assert bits == b"\x82\x01"
     raw.close()
-    cf = connect(fleet.uris[0])
+    link = open_link(fleet.uris[0])
+    cf = link.cf
     try:
         got = []
         cf.param.add_update_callback(group="learn", name="thrustOff", cb=lambda n, v: got.append(v))
@@ -311,7 +325,7 @@ def test_param_misc_and_push(fleet):
             time.sleep(0.01)
         assert "".join(lines) == "hello from the drone\n"
     finally:
-        close(cf)
+        link.close()
 
 
 def test_fleet_up_cli(tmp_path):

@@ -60,13 +60,17 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(130)
     except SystemExit:
         raise
-    except Exception as exc:  # click's own usage errors arrive here in non-standalone mode
-        import click
-
-        if isinstance(exc, click.exceptions.Abort):
-            print("learn-hil: aborted", file=sys.stderr)
-            sys.exit(130)
-        if isinstance(exc, click.ClickException):
+    except typer.Abort:
+        print("learn-hil: aborted", file=sys.stderr)
+        sys.exit(130)
+    except Exception as exc:  # usage errors (unknown option, bad value) arrive here in non-standalone mode
+        # typer vendors its own click: match its ClickException, and the installed click's too
+        if _is_click_exception(exc):
             exc.show()
             sys.exit(2)
         raise
+
+
+def _is_click_exception(exc: Exception) -> bool:
+    """A click usage error, from the installed click or the copy typer vendors (matched by name)."""
+    return any(cls.__name__ == "ClickException" for cls in type(exc).__mro__) and hasattr(exc, "show")

@@ -175,6 +175,16 @@ class DroneLink:
             raise FleetError(f"{self.name}: the drone has no trajectory memory (type 0x12)")
         return mems[0]
 
+    def _await_memory(self, done: threading.Event, failed: threading.Event, timeout_s: float, what: str) -> None:
+        """Wait for a memory ack (`done`) or refusal (`failed`), at most `timeout_s` or until the link closes."""
+        deadline = time.monotonic() + timeout_s
+        while not done.wait(0.02):
+            if failed.is_set():
+                raise FleetError(f"{self.name}: the drone refused the trajectory memory {what}")
+            if time.monotonic() > deadline or not self.is_open:
+                raise LinkTimeout(f"{self.name} ({self.uri}): trajectory memory {what} not answered "
+                                  f"within {timeout_s:g} s")
+
     def write_memory(self, mem, addr: int, data: bytes, timeout_s: float) -> None:
         done, failed = threading.Event(), threading.Event()
 
@@ -190,13 +200,7 @@ class DroneLink:
         self.cf.mem.mem_write_failed_cb.add_callback(bad)
         try:
             self.cf.mem.write(mem, addr, bytes(data), flush_queue=True)
-            deadline = time.monotonic() + timeout_s
-            while not done.wait(0.02):
-                if failed.is_set():
-                    raise FleetError(f"{self.name}: the drone refused the trajectory memory write at {addr}")
-                if time.monotonic() > deadline or not self.is_open:
-                    raise LinkTimeout(f"{self.name} ({self.uri}): trajectory memory write of "
-                                      f"{len(data)} B not acknowledged within {timeout_s:g} s")
+            self._await_memory(done, failed, timeout_s, f"write of {len(data)} B at {addr}")
         finally:
             self.cf.mem.mem_write_cb.remove_callback(ok)
             self.cf.mem.mem_write_failed_cb.remove_callback(bad)
@@ -219,13 +223,7 @@ class DroneLink:
         try:
             if not self.cf.mem.read(mem, addr, length):
                 raise FleetError(f"{self.name}: a trajectory memory read is already in flight")
-            deadline = time.monotonic() + timeout_s
-            while not done.wait(0.02):
-                if failed.is_set():
-                    raise FleetError(f"{self.name}: the drone refused the trajectory memory read at {addr}")
-                if time.monotonic() > deadline or not self.is_open:
-                    raise LinkTimeout(f"{self.name} ({self.uri}): trajectory memory read of "
-                                      f"{length} B not answered within {timeout_s:g} s")
+            self._await_memory(done, failed, timeout_s, f"read of {length} B at {addr}")
         finally:
             self.cf.mem.mem_read_cb.remove_callback(ok)
             self.cf.mem.mem_read_failed_cb.remove_callback(bad)

@@ -19,6 +19,7 @@ import numpy as np
 from learn_hil.errors import SimulationError
 from learn_hil.mission import Mission
 from learn_hil.onboard import layout
+from learn_hil.onboard.observation import tof_mm_to_m
 from learn_hil.sim import tof as tof_mod
 from learn_hil.sim.collisions import Collisions
 from learn_hil.sim.dynamics import Dynamics, OUThrustNoise, RigidBodyState, rotation_to_quat_xyzw
@@ -224,8 +225,8 @@ class Simulator:
         return self.radio.count
 
     def tof_m(self) -> np.ndarray:
-        """(W, N, 32) float32 ToF ranges in metres (the observation's block)."""
-        return tof_mod.mm_to_m(self.tof_mm)
+        """(W, N, 32) float32 ToF ranges in metres: the onboard conversion, so sim and drone agree."""
+        return tof_mm_to_m(self.tof_mm)
 
     def observe(self) -> dict[str, np.ndarray | float]:
         """What the drones see at this control step.

@@ -93,7 +93,3 @@ def quantize_mm(range_m: np.ndarray, max_range_m: float = layout.TOF_MAX_RANGE_M
     mm *= 1000.0
     return np.rint(mm, out=mm).astype(np.int16)
 
-
-def mm_to_m(tof_mm: np.ndarray, max_range_m: float = layout.TOF_MAX_RANGE_M) -> np.ndarray:
-    """int16 millimetres -> float32 metres clipped to [0, max] (the observation's ToF block)."""
-    return np.clip(tof_mm.astype(np.float32) * np.float32(0.001), 0.0, max_range_m).astype(np.float32)

@@ -22,7 +22,7 @@ Modules, one idea each:
     loop        the real-time 100 Hz onboard loop of all drones (deadline-miss counting)
     flight      what a flight controller hands the loop (FlightOut)
     simworld    the real Simulator + the onboard controllers (C core at learn.ctrlHz / SBC)
-    fleet       VirtualFleet; bench: `learn-hil bench vcf`; testing: cflib helpers with timeouts
+    fleet       VirtualFleet; bench: `learn-hil bench vcf` (ground side: learn_hil.fleet.connect.DroneLink)
 """
 
 from learn_hil.vcf.fleet import VirtualFleet

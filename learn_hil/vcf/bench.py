@@ -29,8 +29,8 @@ def grid_mission(n: int, spacing_m: float = 0.7) -> Mission:
 def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port: int = 19850) -> dict:
     from cflib.crazyflie.log import LogConfig
 
+    from learn_hil.fleet.connect import DroneLink
     from learn_hil.vcf.fleet import VirtualFleet
-    from learn_hil.vcf.testing import close, connect, set_param
 
     mission = grid_mission(n)
     out: dict = {"drones": n}
@@ -38,11 +38,16 @@ def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port:
     with VirtualFleet(mission, base_port=base_port, controller=controller) as fleet:
         out["controller"] = fleet.controller
         t0 = time.perf_counter()
-        first = connect(fleet.uris[0], cache_dir=cache)  # fills the TOC cache
+        def connect(uri: str) -> DroneLink:
+            link = DroneLink(uri, cache_dir=cache)
+            link.open(20.0)
+            return link
+
+        first = connect(fleet.uris[0])  # fills the TOC cache
         out["connect_one_cold_s"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         with ThreadPoolExecutor(max_workers=min(n, 32)) as ex:
-            cfs = [first] + list(ex.map(lambda u: connect(u, cache_dir=cache, timeout_s=20), fleet.uris[1:]))
+            links = [first] + list(ex.map(connect, fleet.uris[1:]))
         out["connect_all_cached_s"] = time.perf_counter() - t0
         counts = [0] * n
         lock = threading.Lock()
@@ -54,7 +59,7 @@ def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port:
             return cb
 
         try:
-            for i, cf in enumerate(cfs):
+            for i, cf in enumerate(link.cf for link in links):
                 lc = LogConfig("st", period_in_ms=10)
                 for v in ("stateEstimate.x", "stateEstimate.y", "stateEstimate.z",
                           "stateEstimate.vx", "stateEstimate.vy", "stateEstimate.vz"):
@@ -72,7 +77,7 @@ def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port:
             rtts = []
             for k in range(20):  # reply latency while everything runs: param write -> echo
                 t1 = time.perf_counter()
-                set_param(cfs[-1], "learn.thrustOff", 0.001 * (k % 2))
+                links[-1].set_param("learn.thrustOff", 0.001 * (k % 2), 2.0)
                 rtts.append(time.perf_counter() - t1)
             s1 = fleet.loop.stats.as_dict()
             sent1 = sum(d.log_sent for d in fleet.drones)
@@ -89,6 +94,6 @@ def run(n: int, *, controller: str = "auto", duration_s: float = 5.0, base_port:
                 param_rtt_ms_median=1000 * float(np.median(rtts)), param_rtt_ms_max=1000 * max(rtts),
             )
         finally:
-            for cf in cfs:
-                close(cf)
+            for link in links:
+                link.close()
     return out
