@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from learn_hil.onboard.neighbors import NeighborTable, neighbor_observation
+from learn_hil.onboard.neighbors import NeighborTable, neighbor_observation, neighbor_observation_into
 from learn_hil.sim import tof
 from learn_hil.sim.simulator import GoalCache, Simulator
 from learn_hil.sim.world import make_scenario, with_trial_seed
@@ -42,25 +42,72 @@ def test_receive_grouped_equals_receive():
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
 
+def _reference_selection(self_pos, self_vel, pos, vel, valid, ids):
+    """Rules 4-7 row by row in plain Python: sort the valid entries by (|dp|, id)."""
+    out = np.empty((len(valid), 12), dtype=np.float32)
+    count = np.zeros(len(valid), dtype=int)
+    for b in range(len(valid)):
+        row_ids = ids[b] if ids.ndim == 2 else ids
+        cand = sorted((float(np.sqrt(np.sum((pos[b, s] - self_pos[b]) ** 2))), int(row_ids[s]), s)
+                      for s in range(valid.shape[1]) if valid[b, s])[:2]
+        count[b] = len(cand)
+        for k in range(2):
+            if k < len(cand):
+                s = cand[k][2]
+                out[b, 6 * k:6 * k + 3] = np.clip(pos[b, s] - self_pos[b], -8.0, 8.0)
+                out[b, 6 * k + 3:6 * k + 6] = np.clip(vel[b, s] - self_vel[b], -4.0, 4.0)
+            else:
+                out[b, 6 * k:6 * k + 6] = (5.0, 5.0, 5.0, 0.0, 0.0, 0.0)
+    return out, count
+
+
 @pytest.mark.parametrize("s", [3, 12, 20])
-def test_argmin_selection_equals_sorted_selection(s):
+@pytest.mark.parametrize("ids_kind", ["ascending", "shuffled", "per-row"])
+def test_selection_equals_sorting_by_distance_then_id(s, ids_kind):
     rng = np.random.default_rng(s)
     b = 200
-    self_pos, self_vel = rng.normal(size=(b, 3)), rng.normal(size=(b, 3))
-    pos = np.round(rng.normal(size=(b, s, 3)), 1)  # many exact ties in |dp|
+    self_pos, self_vel = rng.normal(size=(b, 3)), rng.normal(size=(b, 3)) * 3
+    pos = np.round(rng.normal(size=(b, s, 3)) * 4, 1)  # many exact ties in |dp|, some beyond the clip
     pos[:, 1] = pos[:, 0]
-    vel = rng.normal(size=(b, s, 3))
+    vel = rng.normal(size=(b, s, 3)) * 3
     valid = rng.random((b, s)) < 0.6
     valid[:3] = False
     valid[3:6, :] = False
     valid[3:6, s // 2] = True  # exactly one valid entry
-    obs, count = neighbor_observation(self_pos, self_vel, pos, vel, valid, np.arange(s), sorted_ids=True)
-    ref_obs, ref_count = neighbor_observation(self_pos, self_vel, pos, vel, valid, np.arange(s), sorted_ids=False)
+    ids = {"ascending": np.arange(s), "shuffled": rng.permutation(s) + 3,
+           "per-row": np.argsort(rng.random((b, s)), axis=1)}[ids_kind]
+    obs, count = neighbor_observation(self_pos, self_vel, pos, vel, valid, ids)
+    ref_obs, ref_count = _reference_selection(self_pos, self_vel, pos, vel, valid, ids)
     assert np.array_equal(obs, ref_obs) and np.array_equal(count, ref_count)
     assert np.all(count[:3] == 0) and np.all(count[3:6] == 1)
+    # in place, selected rows only: the others keep what they held
+    held = np.full((b, 12), -7.0, dtype=np.float32)
+    held_count = np.full(b, -1, dtype=np.int64)
+    select = rng.random(b) < 0.5
+    neighbor_observation_into(held, held_count, select, self_pos, self_vel, pos, vel, valid, ids)
+    assert np.array_equal(held[select], ref_obs[select]) and np.all(held[~select] == -7.0)
+    assert np.array_equal(held_count[select], ref_count[select]) and np.all(held_count[~select] == -1)
 
 
-def test_tof_culling_equals_all_obstacles():
+def _reference_rays(origin, yaw, xy, r, mask, half):
+    """The analytic ray-circle and ray-plane intersections, one drone, one ray at a time."""
+    out = np.empty((len(origin), 32))
+    for b in range(len(origin)):
+        inside = any(mask[b, k] and np.sum((origin[b] - xy[b, k]) ** 2) <= r[b, k] ** 2 for k in range(xy.shape[1]))
+        for j, body in enumerate(tof.RAY_YAW_BODY_RAD):
+            d = np.array([np.cos(yaw[b] + body), np.sin(yaw[b] + body)])
+            best = min((half[b, a] - np.sign(d[a]) * origin[b, a]) / abs(d[a]) for a in range(2))
+            for k in range(xy.shape[1]):
+                e = xy[b, k] - origin[b]
+                proj = d @ e
+                disc = proj * proj - e @ e + r[b, k] ** 2
+                if mask[b, k] and proj > 0 and disc >= 0:
+                    best = min(best, proj - np.sqrt(disc))
+            out[b, j] = 0.0 if inside else min(max(best, 0.0), 2.0)
+    return out
+
+
+def test_tof_rays_equal_the_analytic_intersections():
     rng = np.random.default_rng(4)
     b, o = 40, 30
     origin = rng.uniform(-3.5, 3.5, size=(b, 2))
@@ -69,10 +116,9 @@ def test_tof_culling_equals_all_obstacles():
     r = rng.uniform(0.1, 0.4, size=(b, o))
     mask = rng.random((b, o)) < 0.8
     xy[0, 0], mask[0, 0] = origin[0], True  # a drone inside a cylinder reads 0
+    xy[1, 1], mask[1] = origin[1], False  # ... but not inside an absent slot
     half = np.full((b, 2), 4.0)
-    culled = tof.cast_rays(origin, yaw, xy, r, mask, half)
-    # one drone at a time (too few for the culling) gives the exact reference
-    ref = np.concatenate([tof.cast_rays(origin[i:i + 1], yaw[i:i + 1], xy[i:i + 1], r[i:i + 1], mask[i:i + 1],
-                                        half[i:i + 1]) for i in range(b)])
-    assert np.array_equal(culled, ref)
-    assert np.all(culled[0] == 0.0) and np.any(culled < 2.0) and np.any(culled == 2.0)
+    got = tof.cast_rays(origin, yaw, xy, r, mask, half)
+    ref = _reference_rays(origin, yaw, xy, r, mask, half)
+    assert np.allclose(got, ref, rtol=0, atol=1e-12)
+    assert np.all(got[0] == 0.0) and np.any(got[1] > 0) and np.any(got < 2.0) and np.any(got == 2.0)

@@ -197,3 +197,35 @@ def test_same_seed_same_run():
     for x, y in zip(a, b, strict=True):
         assert np.array_equal(x, y)
     assert not np.array_equal(a[0], c[0])
+
+
+def test_wall_and_ceiling_bounce_back_inside_slower_and_spinning():
+    m = _mission([(0.0, 0.0), (1.0, 0.0)], [(0.0, 0.0, 1.0), (1.0, 0.0, 1.0)])
+    sim = Simulator(m, seed=3, noise=False, tof=False)
+    half_x = sim.room_size_m[0, 0] / 2 - CF21.arm_m
+    ceiling = sim.room_size_m[0, 2] - CF21.arm_m
+    sim.state.pos[:] = [[half_x + 0.01, 0.0, 1.0], [1.0, 0.0, ceiling + 0.01]]
+    sim.state.vel[:] = [[1.0, 0.3, 0.0], [0.0, 0.0, 1.0]]
+    sim.contacts.apply(sim.state, sim.rng, sim.control_dt_s)
+    assert sim.contacts.wall_collisions[0].tolist() == [1, 1]
+    assert sim.pos[0, 0, 0] == half_x and sim.pos[0, 1, 2] == ceiling  # put back on the box
+    assert sim.vel[0, 0, 0] < 0 < sim.vel[0, 0, 1] and sim.vel[0, 1, 2] < 0  # outward part reversed
+    ratio = np.linalg.norm(sim.vel[0], axis=1) / np.array([np.hypot(1.0, 0.3), 1.0])
+    assert np.all((ratio >= 0.2) & (ratio <= 0.8))  # speed x U[0.2, 0.8]
+    spin = np.linalg.norm(sim.omega[0], axis=1)
+    assert np.all((spin >= np.pi / 2 - 1e-9) & (spin <= np.pi + 1e-9))
+    sim.contacts.apply(sim.state, sim.rng, sim.control_dt_s)  # still touching: not a new event
+    assert sim.contacts.wall_collisions[0].tolist() == [1, 1] and sim.collided[0].all()
+    assert not sim.contacts.crashed[0].any()
+
+
+def test_bench_sim_reports_rows_ratios_and_goals():
+    from learn_hil.sim.bench import run_bench
+
+    out = run_bench(control_steps=20, repeats=1)
+    assert [(r["worlds"], r["drones"]) for r in out["rows"]] == [(1, 1), (1, 8), (1, 24), (64, 8)]
+    for r in out["rows"]:
+        assert r["physics_steps_per_s"] > 0 and r["loop_physics_steps_per_s"] > 0
+        assert r["speedup_vs_loop"] == pytest.approx(r["physics_steps_per_s"] / r["loop_physics_steps_per_s"])
+        assert r["world_rtf"] == pytest.approx(r["worlds"] * r["rtf"])
+    assert len(out["goals"]) == 2 and all(isinstance(v, bool) for v in out["goals"].values())

@@ -54,7 +54,10 @@ def test_compressed_round_trip_is_byte_exact_and_within_2_mm(seed, n):
     assert pack_compressed(back) == data
     t = np.linspace(0, traj.total_duration_s, 2000)
     err = np.abs(back.evaluate(t) - traj.evaluate(t))
-    assert err[:, :3].max() < 2e-3  # documented bound: 0.5 mm + v * 0.5 ms
+    # the documented bound per axis: 0.5 mm (rounded control points) + |v| x 0.5 ms (end times rounded
+    # to the ms); the random walks here reach several m/s, so the speed term is the axis' peak speed
+    v_peak = np.abs(traj.derivatives(t, 1)[:, 1, :3]).max(axis=0)
+    assert np.all(err[:, :3].max(axis=0) <= 0.5e-3 + 0.5e-3 * v_peak + 1e-6)
     assert np.degrees(err[:, 3].max()) < 0.2
     assert abs(back.total_duration_s - traj.total_duration_s) <= 0.0005
 

@@ -127,3 +127,5 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                       r["speedup_vs_loop"]] for r in out["rows"]])
         for goal, ok in out["goals"].items():
             print(f"goal {goal}: {'met' if ok else 'NOT met'}")
+        for note in out.get("notes", []):
+            print(f"note: {note}")

@@ -71,6 +71,10 @@ class SBCConfig:
     deadlock_bias_mps2: float = 1.0
     deadlock_hold_s: float = 1.0  # blocked state kept this long after the last blocked step
     binding_tol_mps2: float = 1e-3  # a row binds when G a - b > -this
+    # perception-aware expert (training): keep only the obstacles some ToF sector can see now
+    # (the cylinder's angular extent overlaps a sensor's 45 deg field of view, surface within the
+    # 2 m range), so the expert reacts to what the student's observation contains
+    tof_view_only: bool = False
 
     @property
     def wall_distance_m(self) -> float:
@@ -210,6 +214,24 @@ def nearest_obstacles(
     out_r[..., :take] = obs_radius_m[w, idx]
     out_mask[..., :take] = np.take_along_axis(surface, idx, axis=-1) <= config.sensing_range_m
     return out_xy, out_r, out_mask
+
+
+def in_tof_view(pos_m: np.ndarray, yaw_rad: np.ndarray, obs_xy_m: np.ndarray, obs_radius_m: np.ndarray,
+               obs_mask: np.ndarray) -> np.ndarray:
+    """(W, N, Mo) mask of the obstacles (as from `nearest_obstacles`) that a ToF sector sees now:
+    the cylinder's angular extent (bearing +- asin(r / d) from the drone's centre) overlaps a
+    sensor's field of view (body yaw + TOF_SENSOR_YAW_RAD +- TOF_FOV_RAD / 2) and its surface is
+    within TOF_MAX_RANGE_M. Occlusion is ignored; a drone inside a cylinder sees it."""
+    from learn_hil.onboard import layout
+
+    d = obs_xy_m - pos_m[:, :, None, :2]
+    dist = np.sqrt(np.einsum("wnmi,wnmi->wnm", d, d))
+    half = np.arcsin(np.minimum(1.0, obs_radius_m / np.maximum(dist, 1e-9)))
+    rel = np.arctan2(d[..., 1], d[..., 0]) - yaw_rad[:, :, None]
+    off = rel[..., None] - layout.TOF_SENSOR_YAW_RAD  # (W, N, Mo, 4)
+    off = np.abs((off + np.pi) % (2 * np.pi) - np.pi)
+    seen = (off <= layout.TOF_FOV_RAD / 2 + half[..., None]).any(axis=-1)
+    return obs_mask & seen & (dist - obs_radius_m <= layout.TOF_MAX_RANGE_M)
 
 
 def all_rows(

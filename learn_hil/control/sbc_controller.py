@@ -14,7 +14,14 @@ from typing import Any
 import numpy as np
 
 from learn_hil.control.attitude import AttitudeGains
-from learn_hil.control.sbc import SafetyFilter, SBCConfig, all_rows, nearest_neighbors, nearest_obstacles
+from learn_hil.control.sbc import (
+    SafetyFilter,
+    SBCConfig,
+    all_rows,
+    in_tof_view,
+    nearest_neighbors,
+    nearest_obstacles,
+)
 from learn_hil.control.tracking import (
     KD_VEL_PER_S,
     KP_POS_PER_S2,
@@ -96,6 +103,9 @@ class SBCController:
         a_des = tracking_acceleration(sim.pos, sim.vel, sim.goal, kp_per_s2=self.kp_per_s2, kd_per_s=self.kd_per_s)
         nbr_pos, nbr_vel, nbr_mask = nearest_neighbors(sim.pos, sim.vel, self.config)
         obs_xy, obs_r, obs_mask = nearest_obstacles(sim.pos, *sim_obstacle_arrays(sim), self.config)
+        if self.config.tof_view_only:
+            yaw = np.arctan2(sim.rot[..., 1, 0], sim.rot[..., 0, 0])
+            obs_mask = in_tof_view(sim.pos, yaw, obs_xy, obs_r, obs_mask)
         room = np.repeat(_room_per_world(sim), n, axis=0)
         flat = w * n
         rows = all_rows(

@@ -81,7 +81,7 @@ def host_arch_flags() -> list[str]:
     return ["-mfma"] if " fma " in cpuinfo or " fma\n" in cpuinfo else []
 
 
-def _compiler_id(cc: str) -> str:
+def compiler_id(cc: str) -> str:
     try:
         out = subprocess.run([cc, "--version"], capture_output=True, text=True, timeout=30, check=False)
     except (OSError, subprocess.TimeoutExpired) as exc:
@@ -89,7 +89,7 @@ def _compiler_id(cc: str) -> str:
     return out.stdout.splitlines()[0] if out.stdout else cc
 
 
-def _run(cmd: list[str], cwd: Path, what: str) -> None:
+def run_compiler(cmd: list[str], cwd: Path, what: str) -> None:
     try:
         proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=300, check=False)
     except subprocess.TimeoutExpired:
@@ -114,7 +114,7 @@ def _prepare(kind: str, source, extra: tuple[str, ...], flags: list[str], cc: st
     digest = hashlib.sha256()
     for name in sorted(files):
         digest.update(name.encode() + b"\0" + files[name].encode() + b"\0")
-    digest.update(" ".join(flags).encode() + _compiler_id(cc).encode())
+    digest.update(" ".join(flags).encode() + compiler_id(cc).encode())
     build_dir = cache_root() / f"{kind}-{policy_hash}-h{hidden}-{digest.hexdigest()[:12]}"
     build_dir.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
@@ -135,7 +135,7 @@ def build_host_library(checkpoint=None) -> CoreBuild:
     lib = build_dir / "liblearncore.so"
     if not lib.is_file():
         tmp = build_dir / f".liblearncore.{os.getpid()}.so"
-        _run([cc, *flags, "-shared", "-o", str(tmp), "learn_core.c", "-lm"], build_dir, "host build")
+        run_compiler([cc, *flags, "-shared", "-o", str(tmp), "learn_core.c", "-lm"], build_dir, "host build")
         tmp.replace(lib)
     return CoreBuild(lib, policy_hash, hidden, build_dir)
 
@@ -150,7 +150,7 @@ def build_arm_elf(checkpoint=None) -> CoreBuild:
         keep = [f"-Wl,--undefined={name}" for name in ARM_ENTRY_POINTS]
         cmd = [cc, *ARM_CFLAGS, "-nostartfiles", "-Wl,--gc-sections", "-T", "learn_mcu.ld", *keep,
                "-o", str(tmp), "learn_mcu_main.c", "learn_core.c", "-lm", "-lc", "-lgcc"]
-        _run(cmd, build_dir, "Cortex-M4 build")
+        run_compiler(cmd, build_dir, "Cortex-M4 build")
         tmp.replace(elf)
     return CoreBuild(elf, policy_hash, hidden, build_dir)
 
@@ -161,5 +161,5 @@ def strict_compile(cc: str, flags: list[str], sources: list[Path], include_dirs:
     cc = find_compiler(cc, "strict build check")
     for src in sources:
         obj = out_dir / (src.stem + ".o")
-        _run([cc, *flags, *[f"-I{d}" for d in include_dirs], "-c", str(src), "-o", str(obj)], out_dir,
+        run_compiler([cc, *flags, *[f"-I{d}" for d in include_dirs], "-c", str(src), "-o", str(obj)], out_dir,
              f"strict build of {src.name}")

@@ -33,9 +33,8 @@ import numpy as np
 from learn_hil.onboard import layout
 
 K = layout.NEIGHBOR_K
-_PLACEHOLDER = np.array(layout.NEIGHBOR_PLACEHOLDER_DP_M + (0.0, 0.0, 0.0))
-_PLACEHOLDER_ROW32 = np.tile(_PLACEHOLDER, K).astype(np.float32)
-_CLIP = np.array([layout.NEIGHBOR_POS_CLIP_M] * 3 + [layout.NEIGHBOR_VEL_CLIP_MPS] * 3)
+_PLACEHOLDER_DP = np.array(layout.NEIGHBOR_PLACEHOLDER_DP_M, dtype=np.float64)
+_PLACEHOLDER_PTR = _PLACEHOLDER_DP.__array_interface__["data"][0]
 
 
 _ROW_VIEW = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
@@ -49,64 +48,44 @@ def rows_any(mask: np.ndarray) -> np.ndarray:
     return mask.any(axis=1)
 
 
-def ids_ascending(nbr_id: np.ndarray) -> bool:
-    """True when the slots of every table are sorted by strictly increasing id (fast selection)."""
-    ids = np.asarray(nbr_id)
-    return ids.shape[-1] <= 1 or bool(np.all(np.diff(ids, axis=-1) > 0))
-
-
 def neighbor_observation(self_pos: np.ndarray, self_vel: np.ndarray, nbr_pos: np.ndarray,
                          nbr_vel: np.ndarray, valid: np.ndarray, nbr_id: np.ndarray,
-                         *, ablate: bool = False, sorted_ids: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
+                         *, ablate: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Select the K nearest valid entries (rules 4-7).
 
     self_pos, self_vel (B, 3); nbr_pos, nbr_vel (B, S, 3); valid (B, S) bool; nbr_id (B, S) or (S,)
-    integer ids (tie-break); `sorted_ids` says the slots are in increasing id order (None: check).
-    Returns (obs (B, 12) float32, count (B,) int of real neighbors used).
+    integer ids (tie-break). Returns (obs (B, 12) float32, count (B,) int of real neighbors used).
     """
-    b, s = valid.shape
-    if ablate or s == 0:
-        return np.broadcast_to(_PLACEHOLDER_ROW32, (b, 6 * K)).copy(), np.zeros(b, dtype=int)
-    dp = nbr_pos - self_pos[:, None, :]  # (B, S, 3)
-    dist = np.sqrt(np.einsum("bsi,bsi->bs", dp, dp))
-    np.copyto(dist, np.inf, where=~valid)
-    if sorted_ids is None:
-        sorted_ids = ids_ascending(nbr_id)
-    picked = None
-    if sorted_ids and K <= 3 and s >= 12:
-        # K rounds of argmin (the first minimum = the lower slot = the lower id among equal |dp|),
-        # each taking the chosen entry out: cheaper than a sort of all S for K = 2
-        order = np.empty((b, K), dtype=np.intp)
-        picked = np.empty((b, K), dtype=bool)  # a valid entry not picked before (dist < inf)
-        rows = np.arange(b)
-        work = dist if K == 1 else dist.copy()
-        for k in range(K):
-            col = np.argmin(work, axis=1)
-            order[:, k] = col
-            flat_k = rows * s + col
-            picked[:, k] = work.reshape(-1)[flat_k] < np.inf
-            if k + 1 < K:
-                work.reshape(-1)[flat_k] = np.inf
-    elif sorted_ids:  # a stable sort keeps the lower slot = the lower id first among equal |dp|
-        order = np.argsort(dist, axis=1, kind="stable")[:, :K]
-    else:
-        ids = np.broadcast_to(nbr_id, (b, s))
-        order = np.lexsort((ids, dist), axis=-1)[:, :K]  # nearest first, ties -> lower id
-    kk = order.shape[1]
-    flat = order + (np.arange(b) * s)[:, None]  # (B, kk) rows of the flattened (B * S) tables
-    sel_valid = picked if picked is not None else valid.reshape(-1)[flat]
-    feat = np.empty((b, kk, 6))
-    np.take(dp.reshape(-1, 3), flat, axis=0, out=feat[:, :, 0:3])
-    np.take(np.reshape(nbr_vel, (-1, 3)), flat, axis=0, out=feat[:, :, 3:6])
-    feat[:, :, 3:6] -= self_vel[:, None, :]
-    np.minimum(feat, _CLIP, out=feat)
-    np.maximum(feat, -_CLIP, out=feat)
-    np.copyto(feat, _PLACEHOLDER, where=~sel_valid[:, :, None])
-    out = np.empty((b, 6 * K), dtype=np.float32)
-    out[:, : 6 * kk] = feat.reshape(b, 6 * kk)
-    if kk < K:
-        out[:, 6 * kk:] = _PLACEHOLDER_ROW32[6 * kk:]
-    return out, sel_valid.sum(axis=1)
+    b = valid.shape[0]
+    obs = np.empty((b, 6 * K), dtype=np.float32)
+    count = np.empty(b, dtype=np.int64)
+    neighbor_observation_into(obs, count, None, self_pos, self_vel, nbr_pos, nbr_vel, valid, nbr_id, ablate=ablate)
+    return obs, count
+
+
+def neighbor_observation_into(obs: np.ndarray, count: np.ndarray, select: np.ndarray | None, self_pos: np.ndarray,
+                              self_vel: np.ndarray, nbr_pos: np.ndarray, nbr_vel: np.ndarray, valid: np.ndarray,
+                              nbr_id: np.ndarray, *, ablate: bool = False) -> None:
+    """`neighbor_observation` written in place into obs (B, 12) float32 and count (B,) int64 (both
+    C-contiguous), only for the rows where `select` (B,) bool is set (None: every row).
+
+    One compiled loop (`learn_hil/native/kernels.c: nbrObservation`): per row a scan of the S slots
+    that keeps the K best by (|dp|, id), then the clipped features and the placeholders.
+    """
+    from learn_hil.native import contiguous, kernels, ptr
+
+    b, s = np.shape(valid)
+    if obs.shape != (b, 6 * K) or obs.dtype != np.float32 or not obs.flags.c_contiguous:
+        raise ValueError(f"obs must be a C-contiguous float32 array of shape {(b, 6 * K)}")
+    if count.shape != (b,) or count.dtype != np.int64 or not count.flags.c_contiguous:
+        raise ValueError(f"count must be a C-contiguous int64 array of shape {(b,)}")
+    ids = contiguous(np.asarray(nbr_id), np.int64)
+    sel = None if select is None else contiguous(select, np.bool_)
+    kernels().nbrObservation(
+        b, s, K, ptr(contiguous(self_pos)), ptr(contiguous(self_vel)), ptr(contiguous(nbr_pos)),
+        ptr(contiguous(nbr_vel)), ptr(contiguous(valid, np.bool_)), ptr(ids), int(ids.ndim == 2), ptr(sel),
+        layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR, int(bool(ablate or s == 0)),
+        ptr(obs), ptr(count))
 
 
 class NeighborTable:
@@ -124,6 +103,37 @@ class NeighborTable:
         self.vel = np.zeros((n_tables, s, 3))
         self.heard_s = np.full((n_tables, s), -np.inf)
         self.valid = np.zeros((n_tables, s), dtype=bool)
+        self._held: tuple = ()
+        self._ptrs: tuple[int, ...] = ()
+
+    def pointers(self) -> tuple[int, ...]:
+        """Addresses of pos, vel, heard_s, valid and the int64 ids for the compiled kernels (taken
+        again when an array was replaced)."""
+        now = (self.pos, self.vel, self.heard_s, self.valid, self.ids)
+        if len(self._held) == 5 and all(a is b for a, b in zip(now, self._held, strict=True)):
+            return self._ptrs
+        from learn_hil.native import contiguous, ptr
+
+        for arr, kind in zip(now[:4], (np.float64, np.float64, np.float64, np.bool_), strict=True):
+            if not (arr.dtype == kind and arr.flags.c_contiguous and arr.flags.writeable):
+                raise ValueError(f"NeighborTable arrays must stay C-contiguous writeable {np.dtype(kind)}")
+        self._ids64 = contiguous(np.asarray(self.ids), np.int64)
+        self._held, self._ptrs = now, tuple(ptr(a) for a in now[:4]) + (ptr(self._ids64),)
+        return self._ptrs
+
+    def observe_into(self, obs: np.ndarray, count: np.ndarray, select: np.ndarray, self_pos: np.ndarray,
+                     self_vel: np.ndarray, *, ablate: bool = False, out_ptrs: tuple[int, int] | None = None) -> None:
+        """`neighbor_observation_into` of these tables (rows where `select` (B,) bool is set), with
+        the tables' addresses cached; `out_ptrs`: the addresses of obs and count when known."""
+        from learn_hil.native import contiguous, kernels, ptr
+
+        b, s = self.valid.shape
+        p_pos, p_vel, _, p_valid, p_ids = self.pointers()
+        o_obs, o_count = out_ptrs if out_ptrs is not None else (ptr(obs), ptr(count))
+        kernels().nbrObservation(
+            b, s, K, ptr(contiguous(self_pos)), ptr(contiguous(self_vel)), p_pos, p_vel, p_valid, p_ids,
+            int(self._ids64.ndim == 2), ptr(contiguous(select, np.bool_)), layout.NEIGHBOR_POS_CLIP_M,
+            layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR, int(bool(ablate or s == 0)), o_obs, o_count)
 
     def receive(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, now_s: float) -> np.ndarray:
         """Store packets: mask (B, S) which slots heard a packet now, pos/vel (B, S, 3) their contents.
@@ -142,17 +152,18 @@ class NeighborTable:
         """`receive` for G groups of R tables that all hear the same S senders (a world's broadcast).
 
         mask (G, R, S) bool with G * R = B; pos, vel (G, S, 3) the senders' packets (not repeated
-        per receiver). Returns (B,) bool: the table changed.
+        per receiver). Returns (B,) bool: the table changed. (`kernels.c: nbrReceiveGrouped`.)
         """
+        from learn_hil.native import contiguous, kernels, ptr
+
         g, r, s = mask.shape
-        flat = mask.reshape(g * r, s)
-        if s and mask.any():
-            m3 = np.repeat(mask[..., None], 3, axis=3)
-            np.copyto(self.pos.reshape(g, r, s, 3), pos[:, None], where=m3)
-            np.copyto(self.vel.reshape(g, r, s, 3), vel[:, None], where=m3)
-            np.copyto(self.heard_s, now_s, where=flat)
-            self.valid |= flat
-        return rows_any(flat)
+        changed = np.zeros(g * r, dtype=np.bool_)
+        if s:
+            p_pos, p_vel, p_heard, p_valid, _ = self.pointers()
+            kernels().nbrReceiveGrouped(g, r, s, ptr(contiguous(mask, np.bool_)), ptr(contiguous(pos)),
+                                        ptr(contiguous(vel)), float(now_s), p_pos, p_vel, p_heard, p_valid,
+                                        ptr(changed))
+        return changed
 
     def expire(self, now_s: float) -> np.ndarray:
         """Drop entries older than the timeout; returns (B,) bool: an entry was dropped."""

@@ -1,4 +1,4 @@
-"""The multi-quadrotor simulator (numpy, vectorised over worlds x drones)."""
+"""The multi-quadrotor simulator (vectorised over worlds x drones; inner loops in learn_hil/native)."""
 
 from learn_hil.sim.params import CF21, MIXER, MIXER_INV, QuadParams, hover_thrust_normalized
 from learn_hil.sim.radio import RadioConfig

@@ -34,34 +34,17 @@ SPEED_FACTOR = (0.2, 0.8)  # paper: speed reduced by 20-80 %
 VEL_NOISE_RATIO = 0.1  # our choice: the paper says "random noise"
 
 
-def _norm(v: np.ndarray) -> np.ndarray:
-    """(K, D) -> (K, 1) Euclidean norms."""
-    return np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
-
-
-def _random_spin(rng: np.random.Generator, n: int, lo_hi: tuple[float, float]) -> np.ndarray:
-    d = rng.standard_normal((n, 3))
-    d *= rng.uniform(lo_hi[0], lo_hi[1], size=(n, 1)) / (_norm(d) + 1e-12)
-    return d
-
-
-def _perturb(v: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    noise = rng.standard_normal(v.shape)
-    noise *= VEL_NOISE_RATIO * _norm(v)
-    v = v + noise
-    v *= rng.uniform(SPEED_FACTOR[0], SPEED_FACTOR[1], size=(v.shape[0], 1))
-    return v
-
-
 class Collisions:
     """Contact state and counters for W worlds x N drones x O obstacle slots.
 
-    Counters (int, (W, N)): qq_collisions, qo_collisions, wall_collisions, floor_collisions;
+    Counters (int64, (W, N)): qq_collisions, qo_collisions, wall_collisions, floor_collisions;
     qq_pair_collisions (W, N, N) symmetric; crashed (W, N) bool (touched the floor);
     collided (W, N) bool: any quad-quad, quad-obstacle, wall or floor event so far.
+    Contact state (bool): qq_contact (W, N, N), qo_contact (W, N, O), wall_contact, floor_contact (W, N).
 
-    Each check is a vectorised broad phase (distance matrices, box bounds) that ends in one
-    `any`; the per-contact response runs only for the drones in contact.
+    One compiled pass per check (`kernels.c: simCollide`) does the detection, the onsets and the
+    responses; the random draws come from pools of standard normals and U[0, 1) numbers drawn
+    from the simulator's generator in blocks.
     """
 
     def __init__(self, n_worlds: int, n_drones: int, obstacle_xy: np.ndarray, obstacle_r: np.ndarray,
@@ -77,171 +60,59 @@ class Collisions:
         self.qo_contact = np.zeros((w, n, o), dtype=bool)
         self.wall_contact = np.zeros((w, n), dtype=bool)
         self.floor_contact = np.zeros((w, n), dtype=bool)
-        self.qq_collisions = np.zeros((w, n), dtype=int)
-        self.qq_pair_collisions = np.zeros((w, n, n), dtype=int)
-        self.qo_collisions = np.zeros((w, n), dtype=int)
-        self.wall_collisions = np.zeros((w, n), dtype=int)
-        self.floor_collisions = np.zeros((w, n), dtype=int)
+        self.qq_collisions = np.zeros((w, n), dtype=np.int64)
+        self.qq_pair_collisions = np.zeros((w, n, n), dtype=np.int64)
+        self.qo_collisions = np.zeros((w, n), dtype=np.int64)
+        self.wall_collisions = np.zeros((w, n), dtype=np.int64)
+        self.floor_collisions = np.zeros((w, n), dtype=np.int64)
         self.crashed = np.zeros((w, n), dtype=bool)
         self.collided = np.zeros((w, n), dtype=bool)
-        self._eye = np.eye(n, dtype=bool)[None]
-        self._not_eye = ~self._eye
         arm = params.arm_m
         qq = 2.0 * arm
-        self._qq_d2 = qq * qq + 1e-15
-        reach = obstacle_r + arm
-        self._obstacle_planes = np.ascontiguousarray(obstacle_xy.transpose(2, 0, 1))  # (2, W, O)
-        self._qo_reach2 = np.where(obstacle_mask, reach * reach, -1.0)[:, None, :]  # (W, 1, O); -1: no slot
+        self._obstacle_xy = np.ascontiguousarray(obstacle_xy, dtype=float)
+        self._reach = np.ascontiguousarray(np.where(obstacle_mask, obstacle_r + arm, -1.0), dtype=float)  # -1: no slot
         # box of the drone centres without a wall / ceiling contact; the floor is z <= 0, i.e.
         # z < the smallest positive float
-        self._upper = np.concatenate([self.room[:, :2] / 2.0 - arm, self.room[:, 2:3] - arm], axis=1)[:, None, :]
-        self._lower = np.concatenate([-(self.room[:, :2] / 2.0 - arm), np.full((w, 1), np.nextafter(0.0, 1.0))],
-                                     axis=1)[:, None, :]
-        self._qq_any = False  # a contact of the previous check (the onset bookkeeping needs the update)
-        self._qo_any = False
-        self._box_any = False
+        self._upper = np.ascontiguousarray(np.concatenate([self.room[:, :2] / 2.0 - arm, self.room[:, 2:3] - arm],
+                                                          axis=1))  # (W, 3)
+        self._lower = np.ascontiguousarray(np.concatenate(
+            [-(self.room[:, :2] / 2.0 - arm), np.full((w, 1), np.nextafter(0.0, 1.0))], axis=1))
+        self._geo = np.array([qq * qq + 1e-15, arm, 0.0, *QQ_SPIN_RADPS, *QO_SPIN_RADPS, *WALL_SPIN_RADPS,
+                              *SPEED_FACTOR, VEL_NOISE_RATIO])
+        self._scratch = np.zeros(4 * max(n, 1))
+        self._normals = np.zeros(0)
+        self._uniforms = np.zeros(0)
+        self._used = np.zeros(2, dtype=np.int64)  # normals, uniforms taken from the pools
+        from learn_hil.native import ptr
+
+        self._geo_ptr, self._scratch_ptr = ptr(self._geo), ptr(self._scratch)
+        self._pool_ptrs = (0, 0)
+        self._own_arrays: tuple[np.ndarray, ...] = ()
+        self._own_ptrs: tuple[int, ...] | None = None  # addresses of the arrays above
 
     def apply(self, st: RigidBodyState, rng: np.random.Generator, dt_s: float) -> None:
         """Detect contacts, count onsets and apply the responses to `st` in place."""
+        from learn_hil.native import kernels, ptr
+
         w, n = self.w, self.n
-        pos = st.pos.reshape(w, n, 3)
-        vel = st.vel.reshape(w, n, 3)
-        omega = st.omega.reshape(w, n, 3)
-        arm = self.params.arm_m
-        event = False
-        if n > 1:
-            event |= self._quad_quad(pos, vel, omega, rng)
-        if self.obstacle_xy.shape[1]:
-            event |= self._quad_obstacle(pos, vel, omega, rng, arm)
-        event |= self._walls(pos, vel, omega, rng, arm, dt_s)
-        if event:
-            self.collided |= (self.qq_collisions > 0) | (self.qo_collisions > 0) | (
-                self.wall_collisions > 0) | self.crashed
-
-    def _quad_quad(self, pos, vel, omega, rng) -> bool:
-        # coordinate planes (3, W, N): the pair differences then have N contiguous values innermost
-        pt = np.ascontiguousarray(pos.transpose(2, 0, 1))
-        sq = pt[:, :, :, None] - pt[:, :, None, :]  # (3, W, N, N): i - j
-        sq *= sq
-        d2 = sq[0] + sq[1]
-        d2 += sq[2]  # (W, N, N), summed in the order of |dp|^2 = dx^2 + dy^2 + dz^2
-        contact = d2 <= self._qq_d2
-        contact &= self._not_eye
-        if not contact.any():
-            if self._qq_any:
-                self.qq_contact = contact
-                self._qq_any = False
-            return False
-        self._qq_any = True
-        onset = contact & ~self.qq_contact
-        self.qq_contact = contact
-        event = bool(onset.any())
-        if event:
-            self.qq_collisions += onset.sum(axis=2)
-            self.qq_pair_collisions += onset
-        hit = contact.any(axis=2)  # (W, N)
-        wi, ii = np.nonzero(hit)
-        d2[:, self._eye[0]] = np.inf
-        jj = np.argmin(d2[wi, ii], axis=1)
-        d = pos[wi, ii] - pos[wi, jj]
-        normal = d / (_norm(d) + 1e-12)
-        vrel = vel[wi, ii] - vel[wi, jj]
-        vn = np.einsum("ij,ij->i", vrel, normal)
-        go = vn < 0  # approaching
-        if not go.any():
-            return event
-        wi, ii, normal, vn = wi[go], ii[go], normal[go], vn[go]
-        new_v = vel[wi, ii] - vn[:, None] * normal  # exchange of normal components
-        vel[wi, ii] = _perturb(new_v, rng)
-        omega[wi, ii] = _random_spin(rng, len(wi), QQ_SPIN_RADPS)
-        return event
-
-    def _quad_obstacle(self, pos, vel, omega, rng, arm: float) -> bool:
-        pt = np.ascontiguousarray(pos[:, :, :2].transpose(2, 0, 1))  # (2, W, N)
-        sq = pt[:, :, :, None] - self._obstacle_planes[:, :, None, :]  # (2, W, N, O)
-        sq *= sq
-        hd2 = sq[0] + sq[1]  # (W, N, O) horizontal distance^2
-        contact = hd2 <= self._qo_reach2
-        if not contact.any():
-            if self._qo_any:
-                self.qo_contact = contact
-                self._qo_any = False
-            return False
-        self._qo_any = True
-        onset = contact & ~self.qo_contact
-        self.qo_contact = contact
-        event = bool(onset.any())
-        if event:
-            self.qo_collisions += onset.sum(axis=2)
-        hit = contact.any(axis=2)
-        wi, ii = np.nonzero(hit)
-        reach_k = self.obstacle_r[wi] + arm  # (K, O)
-        gap = np.where(contact[wi, ii], np.sqrt(hd2[wi, ii]) - reach_k, np.inf)
-        kk = np.argmin(gap, axis=1)
-        d = pos[wi, ii, :2] - self.obstacle_xy[wi, kk]
-        dn = _norm(d)
-        normal = np.where(dn > 1e-9, d / np.maximum(dn, 1e-12), np.array([1.0, 0.0]))
-        r_out = reach_k[np.arange(len(kk)), kk][:, None] + 1e-6
-        pos[wi, ii, :2] = self.obstacle_xy[wi, kk] + normal * r_out
-        v = vel[wi, ii]
-        vn = np.einsum("ij,ij->i", v[:, :2], normal)
-        go = vn < 0
-        if not go.any():
-            return event
-        wi, ii, normal, vn, v = wi[go], ii[go], normal[go], vn[go], v[go]
-        v[:, :2] -= 2.0 * vn[:, None] * normal
-        vel[wi, ii] = _perturb(v, rng)
-        omega[wi, ii] = _random_spin(rng, len(wi), QO_SPIN_RADPS)
-        return event
-
-    def _walls(self, pos, vel, omega, rng, arm: float, dt_s: float) -> bool:
-        outside = pos > self._upper
-        outside |= pos < self._lower
-        if not outside.any():  # fast path: nobody touches a wall, the ceiling or the floor
-            if self._box_any:
-                self.wall_contact = np.zeros_like(self.wall_contact)
-                self.floor_contact = np.zeros_like(self.floor_contact)
-                self._box_any = False
-            return False
-        self._box_any = True
-        event = False
-        half = self._upper[:, :, :2]  # (W, 1, 2)
-        ceil = self._upper[:, :, 2]  # (W, 1)
-        out_hi = outside[:, :, :2] & (pos[:, :, :2] > 0)
-        out_lo = outside[:, :, :2] & (pos[:, :, :2] < 0)
-        over = outside[:, :, 2] & (pos[:, :, 2] > 0)
-        wall = out_hi.any(axis=2) | out_lo.any(axis=2) | over
-        onset = wall & ~self.wall_contact
-        self.wall_contact = wall
-        if wall.any():
-            if onset.any():
-                event = True
-                self.wall_collisions += onset
-            outward = (out_hi & (vel[:, :, :2] > 0)) | (out_lo & (vel[:, :, :2] < 0))
-            up = over & (vel[:, :, 2] > 0)
-            flip = np.concatenate([outward, up[:, :, None]], axis=2)  # (W, N, 3)
-            pos[:, :, :2] = np.clip(pos[:, :, :2], -half, half)
-            pos[:, :, 2] = np.minimum(pos[:, :, 2], ceil)
-            bounced = flip.any(axis=2)
-            if bounced.any():
-                wi, ii = np.nonzero(bounced)
-                v = np.where(flip[wi, ii], -vel[wi, ii], vel[wi, ii])
-                vel[wi, ii] = v * rng.uniform(SPEED_FACTOR[0], SPEED_FACTOR[1], size=(len(wi), 1))
-                omega[wi, ii] = _random_spin(rng, len(wi), WALL_SPIN_RADPS)
-        floor = pos[:, :, 2] <= 0.0
-        onset = floor & ~self.floor_contact
-        self.floor_contact = floor
-        if floor.any():
-            event = True  # crashed is set (again) while on the floor
-            self.floor_collisions += onset
-            self.crashed |= floor
-            wi, ii = np.nonzero(floor)
-            pos[wi, ii, 2] = 0.0
-            v = vel[wi, ii]
-            v[:, 2] = np.maximum(v[:, 2], 0.0)
-            speed = _norm(v[:, :2])
-            decel = FLOOR_FRICTION * self.params.gravity_mps2 * dt_s
-            v[:, :2] *= np.maximum(0.0, 1.0 - decel / np.maximum(speed, 1e-12))
-            vel[wi, ii] = v
-            omega[wi, ii] = 0.0
-        return event
+        need_n, need_u = 15 * w * n, 6 * w * n  # the most one check can take
+        if len(self._normals) - self._used[0] < need_n or len(self._uniforms) - self._used[1] < need_u:
+            self._normals = rng.standard_normal(max(need_n, 4096))
+            self._uniforms = rng.random(max(need_u, 2048))
+            self._used[:] = 0
+            self._pool_ptrs = (ptr(self._normals), ptr(self._uniforms))
+        if self._geo[2] != FLOOR_FRICTION * self.params.gravity_mps2 * dt_s:
+            self._geo[2] = FLOOR_FRICTION * self.params.gravity_mps2 * dt_s
+        own = (self._obstacle_xy, self._reach, self._upper, self._lower, self.qq_contact, self.qo_contact,
+               self.wall_contact, self.floor_contact, self.crashed, self.collided, self.qq_collisions,
+               self.qo_collisions, self.wall_collisions, self.floor_collisions, self.qq_pair_collisions)
+        if self._own_ptrs is None or not all(a is b for a, b in zip(own, self._own_arrays, strict=True)):
+            kinds = (np.float64,) * 4 + (np.bool_,) * 6 + (np.int64,) * 5
+            for a, kind in zip(own, kinds, strict=True):  # (one replaced from outside must still fit the kernel)
+                if not (a.dtype == kind and a.flags.c_contiguous and a.flags.writeable):
+                    raise ValueError(f"Collisions state arrays must stay C-contiguous writeable {np.dtype(kind)}")
+            self._own_arrays, self._own_ptrs = own, tuple(ptr(a) for a in own)
+        pos, vel, _, omega, _, _ = st.pointers()
+        used = ptr(self._used)
+        kernels().simCollide(w, n, self._reach.shape[1], self._geo_ptr, pos, vel, omega, *self._own_ptrs,
+                             self._pool_ptrs[0], used, self._pool_ptrs[1], used + 8, self._scratch_ptr)

@@ -12,13 +12,13 @@ One step of `integrate` (semi-implicit Euler, dt ~ 0.005 s):
     wrench:  (T, tau) = MIXER f
     transl.: v += dt (R e3 T / m - g e3 - c v / m);  p += dt v
     Euler:   omega += dt J^-1 (tau - omega x J omega), each component clipped to +-35 rad/s
-    SO(3):   R <- R exp([omega dt]x) (Rodrigues), plus one Newton-Schulz re-orthonormalisation
-             R <- R (3 I - R^T R) / 2 every `reortho_every` steps.
+    SO(3):   R <- R exp([omega dt]x) (as the unit quaternion of omega dt / 2), plus one
+             Newton-Schulz re-orthonormalisation R <- R (3 I - R^T R) / 2 every `reortho_every` steps.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -61,12 +61,6 @@ def rodrigues(phi: np.ndarray) -> np.ndarray:
     return out
 
 
-def reorthonormalize(rot: np.ndarray) -> np.ndarray:
-    """One Newton-Schulz step towards the nearest rotation: R (3 I - R^T R) / 2, (M, 3, 3)."""
-    rtr = np.swapaxes(rot, -1, -2) @ rot
-    return rot @ (1.5 * np.eye(3) - 0.5 * rtr)
-
-
 @dataclass
 class RigidBodyState:
     """Flat-batch state of M quadrotors (see module docstring for shapes and units)."""
@@ -79,6 +73,27 @@ class RigidBodyState:
     thrust_noise: np.ndarray
     thrust_n: np.ndarray
     steps: int = 0
+    _pointers: tuple = field(default=((), ()), repr=False, compare=False)
+
+    KERNEL_FIELDS = ("pos", "vel", "rot", "omega", "motor_sqrt", "thrust_n")
+
+    def pointers(self) -> tuple[int, ...]:
+        """Data addresses of pos, vel, rot, omega, motor_sqrt, thrust_n for the compiled kernels
+        (which update them in place). An array replaced from outside, or not C-contiguous
+        writeable float64, is noticed here (and copied into that form) before its address is taken."""
+        held, ptrs = self._pointers
+        now = (self.pos, self.vel, self.rot, self.omega, self.motor_sqrt, self.thrust_n)
+        if len(held) == 6 and all(a is b for a, b in zip(now, held, strict=True)):
+            return ptrs
+        from learn_hil.native import ptr
+
+        for name in self.KERNEL_FIELDS:
+            arr = getattr(self, name)
+            if not (arr.dtype == np.float64 and arr.flags.c_contiguous and arr.flags.writeable):
+                setattr(self, name, np.array(arr, dtype=np.float64))
+        now = tuple(getattr(self, name) for name in self.KERNEL_FIELDS)
+        self._pointers = (now, tuple(ptr(a) for a in now))
+        return self._pointers[1]
 
     @classmethod
     def hovering(cls, pos: np.ndarray, yaw_rad: np.ndarray, params: QuadParams = CF21) -> RigidBodyState:
@@ -95,26 +110,11 @@ class RigidBodyState:
         )
 
 
-# Unit quaternion (x, y, z, w) -> rotation matrix as a quadratic form: R_flat = (q q^T)_flat @ _QUAD.
-_QUAD = np.zeros((16, 9))
-for (_i, _j), _entries in {
-    (0, 0): ((0, 1.0), (4, -1.0), (8, -1.0)), (1, 1): ((0, -1.0), (4, 1.0), (8, -1.0)),
-    (2, 2): ((0, -1.0), (4, -1.0), (8, 1.0)), (3, 3): ((0, 1.0), (4, 1.0), (8, 1.0)),
-    (0, 1): ((1, 2.0), (3, 2.0)), (0, 2): ((2, 2.0), (6, 2.0)), (1, 2): ((5, 2.0), (7, 2.0)),
-    (2, 3): ((1, -2.0), (3, 2.0)), (1, 3): ((2, 2.0), (6, -2.0)), (0, 3): ((5, -2.0), (7, 2.0)),
-}.items():
-    for _k, _v in _entries:
-        _QUAD[4 * _i + _j, _k] = _v
-del _i, _j, _entries, _k, _v
-
-
 class Dynamics:
     """Integrator with the constants of one `QuadParams` pre-computed.
 
-    `advance` integrates several physics steps with one held command in one fused pass (the
-    rotor chain and the exponential maps of all sub-steps are evaluated as stacked arrays; the
-    body-rate and rotation chains, which depend on the previous sub-step, are the only loops).
-    `integrate` is one step of it with the thrust noise drawn from `rng`.
+    `advance` integrates several physics steps with one held command in one compiled pass
+    (`kernels.c: simAdvance`); `integrate` is one step of it with the thrust noise drawn from `rng`.
     """
 
     def __init__(self, params: QuadParams = CF21, dt_s: float = 0.005, *, reortho_every: int = 8):
@@ -142,31 +142,27 @@ class Dynamics:
         self._gyro_dt[5, 0] = (jz - jy) / jx * dt  # w_y w_z
         self._gyro_dt[6, 1] = (jx - jz) / jy * dt  # w_z w_x
         self._gyro_dt[1, 2] = (jy - jx) / jz * dt  # w_x w_y
-        self._cache: dict[tuple[int, int], dict] = {}
+        self._cache: dict[int, tuple[np.ndarray, int]] = {}
 
-    def _consts(self, n_steps: int, m: int) -> dict:
-        key = (n_steps, m)
-        c = self._cache.get(key)
+    def _consts(self, n_steps: int) -> tuple[np.ndarray, int]:
+        """The constants of `kernels.c: simAdvance` for `n_steps` sub-steps (layout documented
+        there) and their address."""
+        from learn_hil.native import ptr
+
+        c = self._cache.get(n_steps)
         if c is None:
             k = np.arange(1, n_steps + 1)
-            keep = 1.0 - self.motor_gain
             d = 1.0 - self.drag_per_mass * self.dt_s  # velocity decay per step
             # v_K = d^K v_0 + sum_k d^(K-k) a_k;  p_K = p_0 + dt sum_k v_k (semi-implicit Euler)
             cv = d ** (n_steps - k)  # weight of sub-step k's acceleration in v_K
             cp = np.array([self.dt_s * sum(d ** (j - kk) for j in range(kk, n_steps + 1)) for kk in k])
-            grav = np.zeros(3)
-            c = {
-                "motor_keep": (keep ** k)[:, None, None], "motor_gain": (1.0 - keep ** k)[:, None, None],
-                "cv": cv, "cp": cp, "v_decay": d ** n_steps,
-                "p_from_v0": self.dt_s * float(np.sum(d ** k)),
-                "grav_v": grav + [0.0, 0.0, -self.gravity_dt * float(np.sum(cv))],
-                "grav_p": grav + [0.0, 0.0, -self.gravity_dt * float(np.sum(cp))],
-                "ms": np.empty((n_steps, m, 4)), "phi": np.empty((n_steps, m, 3)), "q": np.empty((n_steps, m, 4)),
-                "acc": np.empty((n_steps, m, 3)),
-            }
-            if len(self._cache) > 16:
-                self._cache.clear()
-            self._cache[key] = c
+            c = np.concatenate([
+                [1.0 - self.motor_gain, self.f_max], self._mix_dt.reshape(16),
+                [self._gyro_dt[5, 0], self._gyro_dt[6, 1], self._gyro_dt[1, 2], self.rate_clip, 0.5 * self.dt_s,
+                 self.dt_s * float(np.sum(d ** k)), d ** n_steps, -self.gravity_dt * float(np.sum(cp)),
+                 -self.gravity_dt * float(np.sum(cv)), float(self.reortho_every)], cp, cv])
+            c = (c, ptr(c))
+            self._cache[n_steps] = c
         return c
 
     def advance(self, st: RigidBodyState, sqrt_cmd: np.ndarray, n_steps: int = 1,
@@ -174,60 +170,25 @@ class Dynamics:
         """Advance `st` in place by `n_steps` dt with commands sqrt(u) (M, 4) held throughout.
 
         noise_factor (n_steps, M, 4): the multiplicative thrust factor 1 + n of each sub-step
-        (the OU noise, see `OUThrustNoise`), or None for no noise. Same equations as the module
-        docstring, step by step; `st.thrust_n` ends as the last sub-step's rotor thrusts.
+        (the OU noise, see `OUThrustNoise`), or None for no noise. The equations of the module
+        docstring, sub-step by sub-step, in one compiled pass (`kernels.c: simAdvance`; the
+        translation uses the closed form of the recursion); `st.thrust_n` ends as the last
+        sub-step's rotor thrusts.
         """
+        from learn_hil.native import contiguous, kernels, ptr
+
         m = sqrt_cmd.shape[0]
-        c = self._consts(n_steps, m)
-        # rotor chain of every sub-step at once: s_k = keep^k s_0 + (1 - keep^k) sqrt(u)
-        ms = c["ms"]
-        np.multiply(st.motor_sqrt, c["motor_keep"], out=ms)
-        ms += sqrt_cmd * c["motor_gain"]
-        st.motor_sqrt[:] = ms[-1]
-        f = ms * ms  # (K, M, 4) normalised thrust f / f_max
-        if noise_factor is not None:
-            f *= noise_factor
-        st.thrust_n = f[-1] * self.f_max
-        wrench = f @ self._mix_dt  # (K, M, 4): dv along body z, d omega (torque part)
-        # body rates, sub-step by sub-step (Euler's equation, rate clip)
-        w = st.omega
-        phi = c["phi"]
-        for k in range(n_steps):
-            ww = np.multiply(w[:, :, None], w[:, None, :]).reshape(m, 9)
-            w += wrench[k, :, 1:]
-            w -= ww @ self._gyro_dt
-            np.minimum(w, self.rate_clip, out=w)
-            np.maximum(w, -self.rate_clip, out=w)
-            np.multiply(w, 0.5 * self.dt_s, out=phi[k])  # half rotation vector
-        # exponential maps of all sub-steps as unit quaternions q = (sin(t/2) phi/t, cos(t/2))
-        half = np.sqrt(np.einsum("kmi,kmi->km", phi, phi))
-        q = c["q"]
-        np.cos(half, out=q[:, :, 3])
-        ratio = np.sin(half)
-        half += 1e-300
-        ratio /= half
-        np.multiply(phi, ratio[:, :, None], out=q[:, :, :3])
-        qq = np.multiply(q[:, :, :, None], q[:, :, None, :]).reshape(n_steps, m, 16)
-        inc = (qq @ _QUAD).reshape(n_steps, m, 3, 3)
-        # rotation chain; thrust acts along the body z axis *before* each sub-step's rotation
-        rot = st.rot
-        acc = c["acc"]
-        for k in range(n_steps):
-            np.multiply(rot[:, :, 2], wrench[k, :, 0:1], out=acc[k])
-            rot = rot @ inc[k]
-        # translation over all sub-steps in closed form of the step-by-step recursion
-        st.pos += st.vel * c["p_from_v0"]
-        acc_flat = acc.reshape(n_steps, m * 3)
-        st.pos += (c["cp"] @ acc_flat).reshape(m, 3)
-        st.pos += c["grav_p"]
-        st.vel *= c["v_decay"]
-        st.vel += (c["cv"] @ acc_flat).reshape(m, 3)
-        st.vel += c["grav_v"]
-        before = st.steps
+        pos, vel, rot, omega, motor_sqrt, thrust_n = st.pointers()
+        sq = contiguous(sqrt_cmd)
+        factor = None if noise_factor is None else contiguous(noise_factor)
+        if factor is not None and factor.shape != (n_steps, m, 4):
+            raise ValueError(f"noise_factor must have shape {(n_steps, m, 4)}, got {factor.shape}")
+        consts = self._cache.get(n_steps)
+        if consts is None:
+            consts = self._consts(n_steps)
+        kernels().simAdvance(m, n_steps, consts[1], pos, vel, rot, omega, motor_sqrt, ptr(sq), ptr(factor),
+                             thrust_n, st.steps)
         st.steps += n_steps
-        if self.reortho_every and st.steps // self.reortho_every != before // self.reortho_every:
-            rot = reorthonormalize(rot)
-        st.rot = rot
 
     def integrate(self, st: RigidBodyState, sqrt_cmd: np.ndarray, rng: np.random.Generator | None) -> None:
         """Advance `st` in place by one dt with normalised commands given as sqrt(u), (M, 4).
@@ -283,28 +244,19 @@ class OUThrustNoise:
         self._next = 0
 
 
-# rotation (flat, 9) -> the 4 diagonal combinations of x, y, z, w and the 3 off-diagonal differences
-_QUAT_LIN = np.zeros((9, 7))
-_QUAT_LIN[[0, 4, 8], 0] = (1.0, -1.0, -1.0)  # x: 1 + m00 - m11 - m22
-_QUAT_LIN[[0, 4, 8], 1] = (-1.0, 1.0, -1.0)  # y
-_QUAT_LIN[[0, 4, 8], 2] = (-1.0, -1.0, 1.0)  # z
-_QUAT_LIN[[0, 4, 8], 3] = (1.0, 1.0, 1.0)  # w: 1 + trace
-_QUAT_LIN[[7, 5], 4] = (1.0, -1.0)  # sign of x: m21 - m12
-_QUAT_LIN[[2, 6], 5] = (1.0, -1.0)  # sign of y: m02 - m20
-_QUAT_LIN[[3, 1], 6] = (1.0, -1.0)  # sign of z: m10 - m01
-
-
 def rotation_to_quat_xyzw(rot: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions x, y, z, w with w >= 0."""
-    lead = rot.shape[:-2]
-    lin = np.reshape(rot, (-1, 9)) @ _QUAT_LIN  # (B, 7)
-    q = lin[:, :4]
-    q += 1.0
-    np.maximum(q, 0.0, out=q)
-    np.sqrt(q, out=q)
-    np.copysign(q[:, :3], lin[:, 4:], out=q[:, :3])  # signs from the off-diagonal terms (w >= 0)
-    q /= np.sqrt(np.einsum("bi,bi->b", q, q))[:, None]  # (the factor 0.5 cancels here)
-    return np.ascontiguousarray(q).reshape(lead + (4,))
+    """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions x, y, z, w with w >= 0.
+
+    |x| = sqrt(1 + m00 - m11 - m22) / 2 (y, z, w likewise from the diagonal), the signs of x, y, z
+    from m21 - m12, m02 - m20, m10 - m01, normalised (`kernels.c: rotToQuat`).
+    """
+    from learn_hil.native import contiguous, kernels, ptr
+
+    lead = np.shape(rot)[:-2]
+    flat = contiguous(np.reshape(rot, (-1, 9)))
+    out = np.empty((flat.shape[0], 4))
+    kernels().rotToQuat(flat.shape[0], ptr(flat), ptr(out))
+    return out.reshape(lead + (4,))
 
 
 def quat_xyzw_to_rotation(q: np.ndarray) -> np.ndarray:

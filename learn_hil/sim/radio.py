@@ -18,7 +18,7 @@ import numpy as np
 
 from learn_hil.errors import SimulationError
 from learn_hil.onboard import layout
-from learn_hil.onboard.neighbors import NeighborTable, ids_ascending, neighbor_observation
+from learn_hil.onboard.neighbors import NeighborTable
 
 
 @dataclass(frozen=True)
@@ -54,14 +54,14 @@ class Radio:
         self.next_send_s = rng.uniform(0.0, self.period_s, size=(n_worlds, n_drones))
         ids = np.asarray(ids).reshape(n_worlds, n_drones)
         self.table = NeighborTable(n_worlds * n_drones, np.repeat(ids, n_drones, axis=0))
-        self._sorted_ids = ids_ascending(self.table.ids)
         self._not_self = ~np.eye(n_drones, dtype=bool)[None]  # (1, N_recv, N_send)
         self._in_flight: deque[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = deque()
         self.obs = np.zeros((n_worlds, n_drones, layout.NEIGHBOR_DIM), dtype=np.float32)
         self.obs[:] = self.table.observation(np.zeros((n_worlds * n_drones, 3)),
                                              np.zeros((n_worlds * n_drones, 3)),
                                              ablate=True)[0].reshape(n_worlds, n_drones, -1)
-        self.count = np.zeros((n_worlds, n_drones), dtype=int)
+        self.count = np.zeros((n_worlds, n_drones), dtype=np.int64)
+        self._out_ptrs = (self.obs.__array_interface__["data"][0], self.count.__array_interface__["data"][0])
         self.sent_total = 0
         self.delivered_total = 0
         self._next_send_min = float(self.next_send_s.min())
@@ -100,29 +100,7 @@ class Radio:
             self._oldest_heard_s = float(heard_s.min()) if heard_s.size else np.inf
         if changed is None:
             return np.zeros((self.w, self.n), dtype=bool)
-        n_changed = int(np.count_nonzero(changed))
-        if 4 * n_changed >= 3 * changed.size:  # most rows: all at once (no gathers), keep the unchanged
-            obs, count = neighbor_observation(est_pos.reshape(-1, 3), est_vel.reshape(-1, 3), self.table.pos,
-                                              self.table.vel, self.table.valid, self.table.ids,
-                                              ablate=self.config.ablate_neighbors, sorted_ids=self._sorted_ids)
-            if n_changed == changed.size:
-                self.obs.reshape(-1, layout.NEIGHBOR_DIM)[:] = obs
-                self.count.reshape(-1)[:] = count
-            else:
-                np.copyto(self.obs.reshape(-1, layout.NEIGHBOR_DIM), obs, where=changed[:, None])
-                np.copyto(self.count.reshape(-1), count, where=changed)
-        elif n_changed:
-            idx = np.flatnonzero(changed)
-            sub_obs, sub_count = _observe_rows(self.table, idx, est_pos.reshape(-1, 3)[idx],
-                                               est_vel.reshape(-1, 3)[idx], self.config.ablate_neighbors,
-                                               self._sorted_ids)
-            self.obs.reshape(-1, layout.NEIGHBOR_DIM)[idx] = sub_obs
-            self.count.reshape(-1)[idx] = sub_count
+        if changed.any():  # rebuild the observation of the changed rows only, in place (rule 3)
+            self.table.observe_into(self.obs, self.count, changed, est_pos.reshape(-1, 3), est_vel.reshape(-1, 3),
+                                    ablate=self.config.ablate_neighbors, out_ptrs=self._out_ptrs)
         return changed.reshape(self.w, self.n)
-
-
-def _observe_rows(table: NeighborTable, idx: np.ndarray, pos: np.ndarray, vel: np.ndarray,
-                  ablate: bool, sorted_ids: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
-    ids = table.ids[idx] if np.ndim(table.ids) == 2 else table.ids
-    return neighbor_observation(pos, vel, table.pos[idx], table.vel[idx], table.valid[idx],
-                                ids, ablate=ablate, sorted_ids=sorted_ids)

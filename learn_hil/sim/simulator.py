@@ -1,4 +1,8 @@
-"""The multi-quadrotor simulator: W independent worlds x N drones, numpy, seeded.
+"""The multi-quadrotor simulator: W independent worlds x N drones, seeded.
+
+State and sensors are numpy arrays; the per-step inner loops (physics sub-steps, collisions,
+ToF frames, estimator rows, neighbor tables, goals) are compiled kernels (`learn_hil/native`),
+each called once per control step for the whole batch.
 
 One `step(thrust_normalized)` is one control step: the four normalised rotor commands (W, N, 4)
 are held for `control_every` physics steps of `dt_s`; then collisions are resolved, and the
@@ -16,13 +20,14 @@ import math
 
 import numpy as np
 
+from learn_hil import native
 from learn_hil.errors import SimulationError
 from learn_hil.mission import Mission
 from learn_hil.onboard import layout
 from learn_hil.onboard.observation import tof_mm_to_m
 from learn_hil.sim import tof as tof_mod
 from learn_hil.sim.collisions import Collisions
-from learn_hil.sim.dynamics import Dynamics, OUThrustNoise, RigidBodyState, rotation_to_quat_xyzw
+from learn_hil.sim.dynamics import Dynamics, OUThrustNoise, RigidBodyState
 from learn_hil.sim.params import CF21, TOF_NOISE_M, QuadParams
 from learn_hil.sim.radio import Radio, RadioConfig
 from learn_hil.sim.world import obstacle_arrays
@@ -81,9 +86,10 @@ class Simulator:
         self.room_size_m = np.array([m.world.room_size_m for m in self.missions], dtype=float)
         xy, r, mask = obstacle_arrays(self.missions)
         self.obstacles = {"xy": xy, "r": r, "mask": mask}
-        self._tof_obs = (np.repeat(xy, n, axis=0), np.repeat(r, n, axis=0), np.repeat(mask, n, axis=0))
-        self._tof_r2 = np.where(self._tof_obs[2], self._tof_obs[1] ** 2, -np.inf)  # (W*N, O), -inf: no slot
-        self._half_room_flat = np.repeat(self.room_size_m[:, :2] / 2, n, axis=0)
+        self._tof_xy = np.ascontiguousarray(xy, dtype=float)
+        self._tof_r2 = np.where(mask, r * r, -np.inf)  # (W, O), -inf: no slot
+        self._half_room = np.ascontiguousarray(self.room_size_m[:, :2] / 2)
+        self._world_of = np.repeat(np.arange(w), n)  # flat drone -> world
         # state
         self.t_s = 0.0
         self.control_step_count = 0
@@ -170,18 +176,17 @@ class Simulator:
     def _update_sensors(self, first: bool = False) -> None:
         w, n = self.n_worlds, self.n_drones
         st = self.state
-        est = np.empty((w * n, layout.STATE_DIM))
-        est[:, 0:3] = st.pos
-        est[:, 3:6] = st.vel
-        est[:, 6:10] = rotation_to_quat_xyzw(st.rot)
-        est[:, 10:13] = st.omega
-        if self.noise:
-            est += self._est_noise.take()
+        est = np.empty((w * n, layout.STATE_DIM))  # a new array each step (callers may keep the last)
+        pos, vel, rot, omega, _, _ = st.pointers()
+        noise = self._est_noise.take() if self.noise else None
+        native.kernels().simEstimate(w * n, pos, vel, rot, omega, native.ptr(noise), native.ptr(est))
         self._estimate = est.reshape(w, n, layout.STATE_DIM)
         self.goal = self._goals.at(self.control_step_count).reshape(w, n, layout.GOAL_DIM)
         if self.tof_enabled:
             self._update_tof(first)
-        self.neighbor_new = self.radio.update(self.t_s, self._estimate[..., 0:3], self._estimate[..., 3:6])
+        est_pos = np.ascontiguousarray(self._estimate[..., 0:3])  # (once: the radio's kernels take them twice)
+        est_vel = np.ascontiguousarray(self._estimate[..., 3:6])
+        self.neighbor_new = self.radio.update(self.t_s, est_pos, est_vel)
         if first:
             self.neighbor_new[:] = True
 
@@ -199,17 +204,19 @@ class Simulator:
             self._tof_next_s[idx] += self.tof_period_s * (np.floor(late / self.tof_period_s) + 1.0)
         self._tof_next_min = float(self._tof_next_s.min())
         if idx.size:
-            self.tof_mm.reshape(-1, layout.TOF_DIM)[idx] = self.cast_tof(idx)
+            self.cast_tof(idx)
 
-    def cast_tof(self, idx: np.ndarray) -> np.ndarray:
-        """A fresh ToF frame (int16 mm, (len(idx), 32)) for flat drone indices `idx`."""
-        rot = self.state.rot[idx]
-        yaw = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
-        ranges = tof_mod.cast_rays_r2(self.state.pos[idx, :2], yaw, self._tof_obs[0][idx], self._tof_r2[idx],
-                                      self._half_room_flat[idx])
-        if self.noise:
-            ranges += self._tof_noise.take(len(idx))
-        return tof_mod.quantize_mm(ranges)
+    def cast_tof(self, idx: np.ndarray) -> None:
+        """Fresh ToF frames (int16 mm, noise on when enabled) into the rows `idx` (flat drone
+        indices) of `tof_mm` (`tof.cast_rays_in_worlds` + `tof.quantize_mm`, in one compiled pass)."""
+        from learn_hil.native import kernels, ptr
+
+        idx = np.ascontiguousarray(idx, dtype=np.int64)
+        noise = self._tof_noise.take(len(idx)) if self.noise else None
+        pos, _, rot, _, _, _ = self.state.pointers()
+        kernels().simTofFrames(len(idx), ptr(idx), self.n_drones, self._tof_xy.shape[1], pos, rot, ptr(self._tof_xy),
+                               ptr(self._tof_r2), ptr(self._half_room), ptr(tof_mod.RAY_COS_SIN), len(tof_mod.RAY_COS_SIN),
+                               layout.TOF_MAX_RANGE_M, ptr(noise), ptr(self.tof_mm))
 
     # --- what the drones see ---------------------------------------------------------------
     def estimate(self) -> np.ndarray:
@@ -261,35 +268,28 @@ class NoisePool:
 
 
 class EstimatorNoise:
-    """Estimator noise of M drones for many control steps at once: rows (M, 13) per layout.STATE_DIM,
-    position / velocity / gyro noise, zero on the quaternion."""
+    """Estimator noise of M drones for many control steps at once: rows (M, 9) of position,
+    velocity and gyro noise (the quaternion is noise-free), float64, C-contiguous."""
 
     def __init__(self, params: QuadParams, m: int, rng: np.random.Generator, block_steps: int = 64):
         self.m, self.rng, self.block_steps = m, rng, int(block_steps)
         self.sigma = np.array([params.pos_noise_m] * 3 + [params.vel_noise_mps] * 3 + [params.gyro_noise_radps] * 3)
-        self._block = np.empty((0, m, layout.STATE_DIM))
+        self._block = np.empty((0, m, 9))
         self._next = 0
 
     def take(self) -> np.ndarray:
         if self._next >= len(self._block):
-            z = self.rng.standard_normal((self.block_steps, self.m, 9), dtype=np.float32) * self.sigma
-            block = np.zeros((self.block_steps, self.m, layout.STATE_DIM))
-            block[:, :, 0:6] = z[:, :, 0:6]
-            block[:, :, 10:13] = z[:, :, 6:9]
-            self._block, self._next = block, 0
+            self._block = self.rng.standard_normal((self.block_steps, self.m, 9), dtype=np.float32) * self.sigma
+            self._next = 0
         self._next += 1
         return self._block[self._next - 1]
 
 
 class GoalCache:
-    """Goals of every trajectory at control steps k (t = k * control_dt), evaluated in chunks.
-
-    The goal is `TrajectoryBatch.goal` (the same coefficients, local times and flat-output map),
-    evaluated for `chunk` control steps at once: the piece of each trajectory is looked up for
-    the whole chunk, the coefficients are gathered once per trajectory (the piece at the chunk's
-    first step; only the few (step, trajectory) pairs that enter a later piece gather their own),
-    and the polynomials of all steps are one batched matrix product. After every trajectory
-    ended the final goal is returned.
+    """Goals of every trajectory at control steps k (t = k * control_dt), evaluated in chunks of
+    `chunk` steps with one `TrajectoryBatch.evaluate(shared_times=True)` call (the same
+    coefficients, local times and flat-output map as `TrajectoryBatch.goal`). After every
+    trajectory ended the final goal is returned.
     """
 
     def __init__(self, batch, control_dt_s: float, chunk: int | None = None):
@@ -302,11 +302,6 @@ class GoalCache:
         self.m = m
         self.end_step = int(np.ceil(np.max(batch.total_s) / control_dt_s)) + 1
         self.final = batch.goal(batch.total_s.copy())
-        p = batch.dcoeffs.shape[1]
-        self._flat_dc = batch.dcoeffs.reshape(m * p, *batch.dcoeffs.shape[2:])  # (M * P, 16, 8)
-        self._flat_starts = batch.starts_s.reshape(-1)
-        self._row_base = np.arange(m) * p
-        self._last_piece = np.asarray(batch.n_pieces) - 1
         self._first = -1
         self._block = None
 
@@ -321,25 +316,4 @@ class GoalCache:
 
     def evaluate(self, t_s: np.ndarray) -> np.ndarray:
         """Goals at the times t_s (C,) of every trajectory: (C, M, 13) (= TrajectoryBatch.goal per row)."""
-        from learn_hil.trajectory.flat import goal_from_derivatives
-
-        b = self.batch
-        c, m = len(t_s), self.m
-        t = np.minimum(np.maximum(np.asarray(t_s, dtype=float)[:, None], 0.0), b.total_s)  # (C, M)
-        idx = np.count_nonzero(b.starts_s[None] <= t[:, :, None], axis=2) - 1
-        np.clip(idx, 0, self._last_piece, out=idx)
-        flat = idx + self._row_base  # (C, M) rows of the flattened (M * P) pieces
-        local = t - self._flat_starts[flat]
-        powers = np.empty((m, b.dcoeffs.shape[-1], c))  # (M, 8, C)
-        powers[:, 0] = 1.0
-        local_t = local.T
-        for j in range(1, powers.shape[1]):
-            np.multiply(powers[:, j - 1], local_t, out=powers[:, j])
-        dc = np.take(self._flat_dc, flat[0], axis=0)  # (M, 16, 8): the pieces at the first step
-        derivs = np.matmul(dc, powers).transpose(2, 0, 1)  # (C, M, 16)
-        moved = flat != flat[0]
-        if moved.any():  # a trajectory entered its next piece within the chunk
-            ci, mi = np.nonzero(moved)
-            dcm = np.take(self._flat_dc, flat[ci, mi], axis=0)  # (n, 16, 8)
-            derivs[ci, mi] = np.matmul(dcm, powers[mi, :, ci][:, :, None])[:, :, 0]
-        return goal_from_derivatives(derivs.reshape(c, m, 4, 4))
+        return self.batch.evaluate(t_s, shared_times=True)

@@ -139,7 +139,7 @@ class TrainConfig:
     init_checkpoint_hash: str | None = None
     # SBCConfig fields overridden for the EXPERT during training only (e.g. safety_distance_m: 0.2);
     # held-out evaluation always compares against the default SBC
-    expert: dict[str, float] = field(default_factory=dict)
+    expert: dict[str, float | bool] = field(default_factory=dict)
     source_path: str | None = None
 
     def to_dict(self) -> dict:
@@ -184,6 +184,8 @@ def _convert(value: Any, tp: Any, where: str, err) -> Any:
         args = [a for a in typing.get_args(tp) if a is not type(None)]
         if value is None:
             return None
+        if isinstance(value, bool) and bool in args:
+            return value
         return _convert(value, args[0], where, err)
     if tp is bool:
         if not isinstance(value, bool):

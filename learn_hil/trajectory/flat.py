@@ -17,50 +17,39 @@ GRAVITY_MPS2 = 9.81
 
 def flat_outputs(acc_mps2: np.ndarray, jerk_mps3: np.ndarray, yaw_rad: np.ndarray,
                  yaw_rate_radps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation (body to world) and body rates from flat outputs.
+    """Rotation (body to world) and body rates from flat outputs (`native/kernels.c: flatOutputs`).
 
     acc_mps2, jerk_mps3: (..., 3); yaw_rad, yaw_rate_radps: (...,).
     Returns R (..., 3, 3) with columns x_b, y_b, z_b, and omega_body (..., 3) in rad/s.
+    |a + g e_z| is floored at 1e-6 (free fall stays finite), |z_b x x_c| at 1e-9, x_b . x_c at 1e-9.
     """
-    acc = np.asarray(acc_mps2, dtype=float)
-    jerk = np.asarray(jerk_mps3, dtype=float)
-    yaw = np.asarray(yaw_rad, dtype=float)
-    yaw_rate = np.asarray(yaw_rate_radps, dtype=float)
-    # Written out per component: np.cross and stacked norms cost more than the arithmetic here,
-    # and this runs at every simulator control step for every drone.
-    tx, ty, tz = acc[..., 0], acc[..., 1], acc[..., 2] + GRAVITY_MPS2
-    thrust_norm = np.maximum(np.sqrt(tx * tx + ty * ty + tz * tz), 1e-6)  # free fall: keep finite
-    zx, zy, zz = tx / thrust_norm, ty / thrust_norm, tz / thrust_norm
-    cos_yaw, sin_yaw = np.cos(yaw), np.sin(yaw)
-    # y_b = z_b x x_c / |.| with x_c = (cos, sin, 0)
-    yx, yy, yz = -zz * sin_yaw, zz * cos_yaw, zx * sin_yaw - zy * cos_yaw
-    y_norm = np.maximum(np.sqrt(yx * yx + yy * yy + yz * yz), 1e-9)
-    yx, yy, yz = yx / y_norm, yy / y_norm, yz / y_norm
-    # x_b = y_b x z_b
-    xx, xy, xz = yy * zz - yz * zy, yz * zx - yx * zz, yx * zy - yy * zx
-    rot = np.empty(acc.shape[:-1] + (3, 3))
-    rot[..., 0, 0], rot[..., 1, 0], rot[..., 2, 0] = xx, xy, xz
-    rot[..., 0, 1], rot[..., 1, 1], rot[..., 2, 1] = yx, yy, yz
-    rot[..., 0, 2], rot[..., 1, 2], rot[..., 2, 2] = zx, zy, zz
-    jx, jy, jz = jerk[..., 0], jerk[..., 1], jerk[..., 2]
-    omega = np.empty(acc.shape[:-1] + (3,))
-    omega_x = -(jx * yx + jy * yy + jz * yz) / thrust_norm
-    omega[..., 0] = omega_x
-    omega[..., 1] = (jx * xx + jy * xy + jz * xz) / thrust_norm
-    denom = xx * cos_yaw + xy * sin_yaw  # x_b . x_c
-    denom = np.where(np.abs(denom) < 1e-9, 1e-9, denom)
-    omega[..., 2] = (omega_x * (zx * cos_yaw + zy * sin_yaw) + yaw_rate * (-yx * sin_yaw + yy * cos_yaw)) / denom
-    return rot, omega
+    from learn_hil.native import kernels, ptr
+
+    acc, jerk, yaw, yaw_rate = np.broadcast_arrays(
+        np.asarray(acc_mps2, dtype=float), np.asarray(jerk_mps3, dtype=float),
+        np.asarray(yaw_rad, dtype=float)[..., None], np.asarray(yaw_rate_radps, dtype=float)[..., None])
+    lead = acc.shape[:-1]
+    acc = np.ascontiguousarray(acc.reshape(-1, 3))
+    jerk = np.ascontiguousarray(jerk.reshape(-1, 3))
+    yaw = np.ascontiguousarray(yaw[..., 0].reshape(-1))
+    yaw_rate = np.ascontiguousarray(yaw_rate[..., 0].reshape(-1))
+    rot = np.empty((len(acc), 3, 3))
+    omega = np.empty((len(acc), 3))
+    kernels().flatOutputs(len(acc), ptr(acc), ptr(jerk), ptr(yaw), ptr(yaw_rate), GRAVITY_MPS2, ptr(rot), ptr(omega))
+    return rot.reshape(lead + (3, 3)), omega.reshape(lead + (3,))
 
 
 def goal_from_derivatives(derivs: np.ndarray) -> np.ndarray:
     """The 13-value goal (layout.GOAL_DIM) from derivatives 0..3 of (x, y, z, yaw).
 
-    derivs: (..., 4, 4) indexed [derivative, axis]. Returns (..., 13): p, v, a, omega_body, yaw.
+    derivs: (..., 4, 4) indexed [derivative, axis]. Returns (..., 13): p, v, a, omega_body, yaw
+    (`native/kernels.c: flatGoal`, the body rates of `flat_outputs`).
     """
-    _, omega = flat_outputs(derivs[..., 2, :3], derivs[..., 3, :3], derivs[..., 0, 3], derivs[..., 1, 3])
-    goal = np.empty(derivs.shape[:-2] + (13,))
-    goal[..., 0:9] = derivs[..., 0:3, 0:3].reshape(derivs.shape[:-2] + (9,))
-    goal[..., 9:12] = omega
-    goal[..., 12] = derivs[..., 0, 3]
-    return goal
+    from learn_hil.native import kernels, ptr
+
+    d = np.asarray(derivs, dtype=float)
+    lead = d.shape[:-2]
+    flat = np.ascontiguousarray(d.reshape(-1, 16))
+    goal = np.empty((len(flat), 13))
+    kernels().flatGoal(len(flat), ptr(flat), GRAVITY_MPS2, ptr(goal))
+    return goal.reshape(lead + (13,))

@@ -12,7 +12,7 @@ from math import factorial
 import numpy as np
 
 from learn_hil.errors import TrajectoryError
-from learn_hil.trajectory.flat import flat_outputs, goal_from_derivatives
+from learn_hil.trajectory.flat import GRAVITY_MPS2, flat_outputs, goal_from_derivatives
 
 N_COEFFS = 8
 N_AXES = 4  # x, y, z (m), yaw (rad)
@@ -151,8 +151,10 @@ class TrajectoryBatch:
         self.starts_s = starts_s
         self.total_s = total_s
         self.n_pieces = n_pieces
-        self._rows = np.arange(len(total_s))
-        self._flat_dcoeffs = dcoeffs.reshape(-1, *dcoeffs.shape[2:])
+        self._dcoeffs = np.ascontiguousarray(dcoeffs, dtype=float)  # the kernel's copies
+        self._starts = np.ascontiguousarray(starts_s, dtype=float)
+        self._total = np.ascontiguousarray(total_s, dtype=float)
+        self._n_pieces = np.ascontiguousarray(n_pieces, dtype=np.int64)
 
     @classmethod
     def stack(cls, trajs: list[PiecewisePolynomial]) -> TrajectoryBatch:
@@ -172,20 +174,32 @@ class TrajectoryBatch:
     def __len__(self) -> int:
         return len(self.total_s)
 
+    def evaluate(self, t_s: np.ndarray, *, shared_times: bool = False, goals: bool = True) -> np.ndarray:
+        """Goals (13) or derivatives 0..3 of (x, y, z, yaw) (16 = [derivative, axis]) of every trajectory.
+
+        t_s (n_traj,): each trajectory at its own time -> (n_traj, 13 | 16); with `shared_times`,
+        t_s (C,): every trajectory at each time -> (C, n_traj, 13 | 16). Times are clipped to
+        [0, total]; one compiled pass (`native/kernels.c: trajEvaluate`).
+        """
+        from learn_hil.native import kernels, ptr
+
+        m, p = self.starts_s.shape
+        t = np.ascontiguousarray(t_s, dtype=float)
+        if shared_times:
+            t = t.reshape(-1)
+            c, strides = len(t), (1, 0)
+        else:
+            t = np.ascontiguousarray(np.broadcast_to(t, (m,)))
+            c, strides = 1, (0, 1)
+        out = np.empty((c, m, 13 if goals else 16))
+        kernels().trajEvaluate(c, m, p, ptr(t), *strides, ptr(self._total), ptr(self._starts), ptr(self._n_pieces),
+                               ptr(self._dcoeffs), GRAVITY_MPS2, None if goals else ptr(out), ptr(out) if goals else None)
+        return out if shared_times else out[0]
+
     def derivatives(self, t_s: np.ndarray) -> np.ndarray:
         """Derivatives 0..3 of (x, y, z, yaw): t_s (n_traj,) -> (n_traj, 4, 4) [derivative, axis]."""
-        t = np.clip(np.broadcast_to(np.asarray(t_s, dtype=float), self.total_s.shape), 0.0, self.total_s)
-        idx = np.count_nonzero(self.starts_s <= t[:, None], axis=1) - 1
-        idx = np.clip(idx, 0, self.n_pieces - 1)
-        flat = self._rows * self.dcoeffs.shape[1] + idx
-        local = t - self.starts_s.reshape(-1)[flat]
-        powers = np.empty((len(t), N_COEFFS))
-        powers[:, 0] = 1.0
-        for k in range(1, N_COEFFS):  # repeated products: much cheaper than a float power
-            np.multiply(powers[:, k - 1], local, out=powers[:, k])
-        dc = np.take(self._flat_dcoeffs, flat, axis=0)  # (n, 16, 8): derivative-major, then axis
-        return np.matmul(dc, powers[:, :, None]).reshape(len(t), 4, N_AXES)
+        return self.evaluate(t_s, goals=False).reshape(len(self.total_s), 4, N_AXES)
 
     def goal(self, t_s: np.ndarray) -> np.ndarray:
         """The 13-value goal of every trajectory at its own time: t_s (n_traj,) -> (n_traj, 13)."""
-        return goal_from_derivatives(self.derivatives(t_s))
+        return self.evaluate(t_s)

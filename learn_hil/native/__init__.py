@@ -1,0 +1,95 @@
+"""Host-compiled numeric kernels (`kernels.c`: simulator physics, ToF, collisions, neighbor
+tables, flat outputs): built once per machine, loaded with ctypes.
+
+`kernels()` compiles `learn_hil/native/kernels.c` with the host compiler into
+
+    $LEARN_HIL_CACHE_DIR (default ~/.cache/learn-hil)/native/kernels-<key>/libkernels.so
+
+(<key> covers the source, the flags and the compiler; written under a temporary name and renamed,
+so concurrent processes never load a half-written file) and returns the loaded library with its
+signatures declared. `ptr(a)` is the address of a C-contiguous array for the calls.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from learn_hil.firmware.build import (
+    HOST_CC,
+    WARNING_FLAGS,
+    cache_root,
+    compiler_id,
+    find_compiler,
+    run_compiler,
+)
+
+SOURCE = Path(__file__).with_name("kernels.c")
+CFLAGS = ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", *WARNING_FLAGS]
+
+_P = ctypes.c_void_p
+_I32 = ctypes.c_int32
+_I64 = ctypes.c_int64
+_D = ctypes.c_double
+_SIGNATURES = {
+    "simAdvance": (None, [_I32, _I32, _P, _P, _P, _P, _P, _P, _P, _P, _P, _I64]),
+    "simCastRays": (None, [_I32, _I32, _P, _P, _P, _P, _P, _P, _P, _I32, _D, _P]),
+    "simTofFrames": (None, [_I32, _P, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _D, _P, _P]),
+    "rotToQuat": (None, [_I32, _P, _P]),
+    "simEstimate": (None, [_I32, _P, _P, _P, _P, _P, _P]),
+    "flatOutputs": (None, [_I32, _P, _P, _P, _P, _D, _P, _P]),
+    "flatGoal": (None, [_I32, _P, _D, _P]),
+    "trajEvaluate": (None, [_I32, _I32, _I32, _P, _I64, _I64, _P, _P, _P, _P, _D, _P, _P]),
+    "simCollide": (_I32, [_I32, _I32, _I32] + [_P] * 24),
+    "nbrReceiveGrouped": (None, [_I32, _I32, _I32, _P, _P, _P, _D, _P, _P, _P, _P, _P]),
+    "nbrObservation": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _P, _D, _D, _P, _I32, _P, _P]),
+}
+_LIB: ctypes.CDLL | None = None
+_LOCK = threading.Lock()
+
+
+def build() -> Path:
+    """Path of the built shared library (compiled on first use, then cached)."""
+    cc = find_compiler(HOST_CC, "the compiled numeric kernels (learn_hil/native)")
+    text = SOURCE.read_bytes()
+    key = hashlib.sha256(text + " ".join(CFLAGS).encode() + compiler_id(cc).encode()).hexdigest()[:12]
+    build_dir = cache_root().parent / "native" / f"kernels-{key}"
+    lib = build_dir / "libkernels.so"
+    if not lib.is_file():
+        build_dir.mkdir(parents=True, exist_ok=True)
+        tmp = build_dir / f".libkernels.{os.getpid()}.so"
+        run_compiler([cc, *CFLAGS, "-shared", "-o", str(tmp), str(SOURCE), "-lm"], build_dir, "native kernels build")
+        tmp.replace(lib)
+    return lib
+
+
+def kernels() -> ctypes.CDLL:
+    """The loaded kernel library (built and loaded once per process)."""
+    global _LIB
+    with _LOCK:
+        if _LIB is None:
+            lib = ctypes.CDLL(str(build()))
+            for name, (restype, argtypes) in _SIGNATURES.items():
+                fn = getattr(lib, name)
+                fn.restype, fn.argtypes = restype, argtypes
+            _LIB = lib
+        return _LIB
+
+
+def ptr(a: np.ndarray | None) -> int | None:
+    """Address of the data of a C-contiguous array (None -> NULL)."""
+    if a is None:
+        return None
+    return a.__array_interface__["data"][0]
+
+
+def contiguous(a: np.ndarray, dtype=np.float64) -> np.ndarray:
+    """`a` itself when it is C-contiguous of `dtype`, else a converted copy."""
+    if a.dtype == dtype and a.flags.c_contiguous:
+        return a
+    return np.ascontiguousarray(a, dtype=dtype)
