@@ -100,3 +100,32 @@ def test_deadlock_resolution_biases_a_blocked_drone_then_the_qp_decides():
     np.testing.assert_allclose(out[0], [1.5, -1.0, 0.0])
     a = flt.filter(out, g, b, h, active)
     assert a[0, 0] <= -0.5 + 1e-9  # the barrier still holds
+
+
+def test_tof_view_keeps_only_obstacles_a_sensor_sees():
+    from learn_hil.control.sbc import in_tof_view
+
+    pos = np.zeros((1, 1, 3))
+    # ahead (front sensor); at 45 deg, small and far (between the front and left fields of view);
+    # at 45 deg but wide enough to reach into them; beyond the 2 m range; the drone inside one;
+    # an absent slot ahead
+    xy = np.array([[[[1.0, 0.0], [1.0, 1.0], [0.5, 0.5], [2.5, 0.0], [0.0, 0.05], [0.5, 0.0]]]])
+    r = np.array([[[0.2, 0.05, 0.3, 0.2, 0.2, 0.2]]])
+    mask = np.array([[[True, True, True, True, True, False]]])
+    seen = in_tof_view(pos, np.zeros((1, 1)), xy, r, mask)
+    assert seen[0, 0].tolist() == [True, False, True, False, True, False]
+    # turned by 45 deg the small far one is straight ahead, the one ahead before now is off-axis
+    turned = in_tof_view(pos, np.full((1, 1), np.pi / 4), xy, r, mask)
+    assert turned[0, 0, 1] and not turned[0, 0, 0]
+
+
+def test_tof_view_expert_flies_the_straight_line_benchmark():
+    from learn_hil.control.sbc import SBCConfig
+    from learn_hil.control.sbc_controller import SBCController
+    from learn_hil.sim.runner import run_closed_loop
+    from learn_hil.sim.world import make_scenario
+
+    missions = [make_scenario("straight-line", 8, seed=100000 + k) for k in range(2)]
+    res = run_closed_loop(missions, SBCController(SBCConfig(tof_view_only=True)), seed=100000,
+                          with_traversability=False)
+    assert res.metrics["quad_success"] >= 0.8 and res.metrics["qq_collision"] == 0.0

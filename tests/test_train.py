@@ -196,6 +196,11 @@ def test_expert_override_keys_checked():
     assert expert_config(cfg).safety_distance_m == pytest.approx(0.2)
     with pytest.raises(TrainConfigError, match="expert.safty"):
         config_from_dict({"expert": {"safty": 0.2}}, "e.yaml")
+    assert expert_config(config_from_dict({"expert": {"tof_view_only": True}}, "e.yaml")).tof_view_only is True
+    with pytest.raises(TrainConfigError, match="expert.tof_view_only: expected true or false, got 1"):
+        config_from_dict({"expert": {"tof_view_only": 1}}, "e.yaml")
+    with pytest.raises(TrainConfigError, match="expert.safety_distance_m: expected a number, got True"):
+        config_from_dict({"expert": {"safety_distance_m": True}}, "e.yaml")
 
 
 def test_hover_select_margin_parsed():

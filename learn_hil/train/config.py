@@ -247,9 +247,13 @@ def _validate(cfg: TrainConfig, err) -> None:
         from learn_hil.control.sbc import SBCConfig
 
         known = {f.name for f in _dc.fields(SBCConfig)}
-        for key in cfg.expert:
+        defaults = SBCConfig()
+        for key, value in cfg.expert.items():
             if key not in known:
                 raise err(f"expert.{key}", f"unknown SBCConfig field; expected one of {', '.join(sorted(known))}")
+            if isinstance(getattr(defaults, key), bool) != isinstance(value, bool):
+                want = "true or false" if isinstance(getattr(defaults, key), bool) else "a number"
+                raise err(f"expert.{key}", f"expected {want}, got {value!r}")
     if cfg.device not in ("cpu", "cuda"):
         raise err("device", f"expected cpu or cuda, got {cfg.device!r}")
     w = cfg.scenarios.weights
