@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from learn_hil.onboard.neighbors import NeighborTable, neighbor_observation, neighbor_observation_into
+from learn_hil.onboard.neighbors import neighbor_observation, neighbor_observation_into
 from learn_hil.sim import tof
 from learn_hil.sim.simulator import GoalCache, Simulator
 from learn_hil.sim.world import make_scenario, with_trial_seed
@@ -27,19 +27,27 @@ def test_goal_cache_matches_trajectory_batch_goal_across_pieces():
     assert np.allclose(sim.goal.reshape(-1, 13), batch.goal(np.full(12, dt)), rtol=1e-12, atol=1e-12)
 
 
-def test_receive_grouped_equals_receive():
+@pytest.mark.parametrize("loss, latency_s", [(0.0, 0.0), (0.3, 0.0), (0.2, 0.03)])
+def test_radio_kernel_delivery_equals_the_per_receiver_table_path(loss, latency_s):
+    from learn_hil.sim.radio import Radio, RadioConfig
+
+    w, n = 3, 5
+    ids = np.tile(np.arange(n) + 2, (w, 1))
+    cfg = RadioConfig(rate_hz=35.0, latency_s=latency_s, loss=loss)
+    fast, plain = Radio(w, n, ids, cfg, np.random.default_rng(9)), Radio(w, n, ids, cfg, np.random.default_rng(9))
+    plain.table.receive = plain.table.receive  # an instance attribute: the wrapped (virtual fleet) path
     rng = np.random.default_rng(1)
-    g, n = 5, 6
-    ids = np.arange(n)
-    a, b = NeighborTable(g * n, ids), NeighborTable(g * n, ids)
-    for step in range(4):
-        mask = (rng.random((g, n, n)) < 0.5) & ~np.eye(n, dtype=bool)[None]
-        pos, vel = rng.normal(size=(g, n, 3)), rng.normal(size=(g, n, 3))
-        got_a = a.receive(mask.reshape(g * n, n), np.repeat(pos, n, axis=0), np.repeat(vel, n, axis=0), 0.1 * step)
-        got_b = b.receive_grouped(mask, pos, vel, 0.1 * step)
-        assert np.array_equal(got_a, got_b)
+    for step in range(120):
+        pos, vel = rng.normal(size=(w, n, 3)), rng.normal(size=(w, n, 3))
+        got_f = fast.update(0.01 * (step + 1), pos, vel)
+        got_p = plain.update(0.01 * (step + 1), pos, vel)
+        assert np.array_equal(got_f, got_p), step
         for f in ("pos", "vel", "heard_s", "valid"):
-            assert np.array_equal(getattr(a, f), getattr(b, f)), f
+            assert np.array_equal(getattr(fast.table, f), getattr(plain.table, f)), (step, f)
+        assert np.array_equal(fast.obs, plain.obs) and np.array_equal(fast.count, plain.count)
+    assert fast.sent_total == plain.sent_total > 0 and fast.delivered_total == plain.delivered_total > 0
+    if loss == 0:
+        assert fast.delivered_total == fast.sent_total * (n - 1)
 
 
 def _reference_selection(self_pos, self_vel, pos, vel, valid, ids):

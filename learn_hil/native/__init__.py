@@ -44,9 +44,10 @@ _SIGNATURES = {
     "simEstimate": (None, [_I32, _P, _P, _P, _P, _P, _P]),
     "flatOutputs": (None, [_I32, _P, _P, _P, _P, _D, _P, _P]),
     "flatGoal": (None, [_I32, _P, _D, _P]),
+    "radioDue": (_I32, [_I32, _P, _D, _D, _D, _P, _P]),
+    "radioDeliver": (_I64, [_I32, _I32, _P, _D, _P, _P, _P, _D, _P, _P, _P, _P, _P]),
     "trajEvaluate": (None, [_I32, _I32, _I32, _P, _I64, _I64, _P, _P, _P, _P, _D, _P, _P]),
     "simCollide": (_I32, [_I32, _I32, _I32] + [_P] * 24),
-    "nbrReceiveGrouped": (None, [_I32, _I32, _I32, _P, _P, _P, _D, _P, _P, _P, _P, _P]),
     "nbrObservation": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _P, _D, _D, _P, _I32, _P, _P]),
 }
 _LIB: ctypes.CDLL | None = None

@@ -449,30 +449,6 @@ int32_t simCollide(int32_t w, int32_t n, int32_t n_obs, const double *geo, doubl
  * Neighbor tables (onboard/neighbors.py, rules 1 and 4-7).
  * ------------------------------------------------------------------------------------------- */
 
-/* Rule 1 for G groups of R receivers hearing the same S senders: mask (G, R, S) uint8; pos, vel
- * (G, S, 3) the packets; table pos, vel (G * R, S, 3), heard (G * R, S), valid (G * R, S) uint8;
- * changed (G * R,) uint8 out (1: a packet arrived). */
-void nbrReceiveGrouped(int32_t g, int32_t r, int32_t s, const uint8_t *mask, const double *pos, const double *vel,
-                       double now_s, double *t_pos, double *t_vel, double *heard, uint8_t *valid, uint8_t *changed) {
-  for (int32_t gi = 0; gi < g; gi++) {
-    for (int32_t ri = 0; ri < r; ri++) {
-      const size_t row = (size_t)gi * (size_t)r + (size_t)ri;
-      uint8_t any = 0;
-      for (int32_t si = 0; si < s; si++) {
-        if (!mask[row * (size_t)s + (size_t)si]) continue;
-        const size_t slot = row * (size_t)s + (size_t)si;
-        const size_t src = ((size_t)gi * (size_t)s + (size_t)si) * 3;
-        memcpy(t_pos + 3 * slot, pos + src, 3 * sizeof(double));
-        memcpy(t_vel + 3 * slot, vel + src, 3 * sizeof(double));
-        heard[slot] = now_s;
-        valid[slot] = 1;
-        any = 1;
-      }
-      changed[row] = any;
-    }
-  }
-}
-
 /* Rules 4-7 for the rows with select[b] != 0 (select NULL: every row): self_pos, self_vel (B, 3);
  * nbr_pos, nbr_vel (B, S, 3); valid (B, S) uint8; ids (B, S) int64, or (S,) when ids_per_row = 0;
  * clip: pos, vel clip; placeholder (3,); ablate: placeholders only. Out: obs (B, 6 K) float32,
@@ -493,7 +469,7 @@ void nbrObservation(int32_t b, int32_t s, int32_t k_max, const double *self_pos,
       if (!valid[row * (size_t)s + (size_t)si]) continue;
       const double *p = nbr_pos + (row * (size_t)s + (size_t)si) * 3;
       const double dx = p[0] - p0[0], dy = p[1] - p0[1], dz = p[2] - p0[2];
-      const double d = sqrt(dx * dx + dy * dy + dz * dz);
+      const double d = dx * dx + dy * dy + dz * dz; /* |dp|^2: the same order as |dp| */
       /* insertion into the sorted K best: nearer first, equal distance -> lower id first */
       int32_t at = n_best;
       while (at > 0 && (d < best_d[at - 1] || (d == best_d[at - 1] && id[si] < id[best[at - 1]]))) at--;
@@ -617,4 +593,56 @@ void trajEvaluate(int32_t c_count, int32_t m, int32_t p, const double *t_s, int6
       if (goal_out != NULL) flatGoal(1, d, gravity, goal_out + 13 * row);
     }
   }
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * P2P radio (sim/radio.py): the broadcast schedule and the delivery of one broadcast round.
+ * ------------------------------------------------------------------------------------------- */
+
+/* Drones whose next send time is due (<= now + eps) send now: sent (M,) uint8 out, next_send
+ * (M,) advanced by whole periods past now. Returns the number sent; *next_min the new minimum. */
+int32_t radioDue(int32_t m, double *next_send, double now_s, double period_s, double eps, uint8_t *sent,
+                 double *next_min) {
+  int32_t count = 0;
+  double lo = HUGE_VAL;
+  for (int32_t i = 0; i < m; i++) {
+    const uint8_t due = next_send[i] <= now_s + eps;
+    sent[i] = due;
+    if (due) {
+      const double late = now_s + eps - next_send[i];
+      next_send[i] += period_s * (floor(late / period_s) + 1.0);
+      count++;
+    }
+    lo = minD(lo, next_send[i]);
+  }
+  *next_min = lo;
+  return count;
+}
+
+/* Deliver one round in each of W worlds of N drones: receiver r hears sender s != r when s sent
+ * (sent (W, N) uint8) and, with loss > 0, uniforms[(w N + r) N + s] >= loss (uniforms (W, N, N)).
+ * Stores (rule 1) into the tables (W N, N slots: slot s = drone s) and sets changed (W N,) uint8
+ * (OR-ed in). pos, vel (W, N, 3) the senders' packets. Returns the number of deliveries. */
+int64_t radioDeliver(int32_t w, int32_t n, const uint8_t *sent, double loss, const double *uniforms,
+                     const double *pos, const double *vel, double now_s, double *t_pos, double *t_vel, double *heard,
+                     uint8_t *valid, uint8_t *changed) {
+  int64_t delivered = 0;
+  for (int32_t wi = 0; wi < w; wi++) {
+    const size_t base = (size_t)wi * (size_t)n;
+    for (int32_t r = 0; r < n; r++) {
+      const size_t row = base + (size_t)r;
+      for (int32_t s = 0; s < n; s++) {
+        if (s == r || !sent[base + (size_t)s]) continue;
+        if (loss > 0.0 && uniforms[row * (size_t)n + (size_t)s] < loss) continue;
+        const size_t slot = row * (size_t)n + (size_t)s;
+        memcpy(t_pos + 3 * slot, pos + 3 * (base + (size_t)s), 3 * sizeof(double));
+        memcpy(t_vel + 3 * slot, vel + 3 * (base + (size_t)s), 3 * sizeof(double));
+        heard[slot] = now_s;
+        valid[slot] = 1;
+        changed[row] = 1;
+        delivered++;
+      }
+    }
+  }
+  return delivered;
 }

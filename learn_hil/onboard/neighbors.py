@@ -18,7 +18,8 @@ Rules (identical in `firmware_app/src/learn_core.c`):
    drone's own estimate (p, v) *at that control step*; between changes the last observation is
    held unchanged.
 4. Selection: the K = 2 valid entries with the smallest |dp| = |p_neighbor - p_self| (float,
-   unclipped, Euclidean in 3-D), nearest first; ties in |dp| go to the lower id.
+   unclipped, Euclidean in 3-D, compared as |dp|^2 like the C core), nearest first; ties go to the
+   lower id.
 5. Features per selected neighbor: dp (3), dv = v_neighbor - v_self (3); each dp component is
    clipped to +-NEIGHBOR_POS_CLIP_M (8 m), each dv component to +-NEIGHBOR_VEL_CLIP_MPS (4 m/s).
 6. Missing (fewer than K valid): dp = NEIGHBOR_PLACEHOLDER_DP_M (5, 5, 5), dv = 0, filling the
@@ -147,23 +148,6 @@ class NeighborTable:
             np.copyto(self.heard_s, now_s, where=mask)
             self.valid |= mask
         return rows_any(mask)
-
-    def receive_grouped(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, now_s: float) -> np.ndarray:
-        """`receive` for G groups of R tables that all hear the same S senders (a world's broadcast).
-
-        mask (G, R, S) bool with G * R = B; pos, vel (G, S, 3) the senders' packets (not repeated
-        per receiver). Returns (B,) bool: the table changed. (`kernels.c: nbrReceiveGrouped`.)
-        """
-        from learn_hil.native import contiguous, kernels, ptr
-
-        g, r, s = mask.shape
-        changed = np.zeros(g * r, dtype=np.bool_)
-        if s:
-            p_pos, p_vel, p_heard, p_valid, _ = self.pointers()
-            kernels().nbrReceiveGrouped(g, r, s, ptr(contiguous(mask, np.bool_)), ptr(contiguous(pos)),
-                                        ptr(contiguous(vel)), float(now_s), p_pos, p_vel, p_heard, p_valid,
-                                        ptr(changed))
-        return changed
 
     def expire(self, now_s: float) -> np.ndarray:
         """Drop entries older than the timeout; returns (B,) bool: an entry was dropped."""

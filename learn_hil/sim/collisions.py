@@ -97,8 +97,9 @@ class Collisions:
         w, n = self.w, self.n
         need_n, need_u = 15 * w * n, 6 * w * n  # the most one check can take
         if len(self._normals) - self._used[0] < need_n or len(self._uniforms) - self._used[1] < need_u:
-            self._normals = rng.standard_normal(max(need_n, 4096))
-            self._uniforms = rng.random(max(need_u, 2048))
+            # 8 checks' worst case: a refill only after many contacts (contacts take a few numbers each)
+            self._normals = rng.standard_normal(8 * max(need_n, 512))
+            self._uniforms = rng.random(8 * max(need_u, 256))
             self._used[:] = 0
             self._pool_ptrs = (ptr(self._normals), ptr(self._uniforms))
         if self._geo[2] != FLOOR_FRICTION * self.params.gravity_mps2 * dt_s:

@@ -65,32 +65,44 @@ class Radio:
         self.sent_total = 0
         self.delivered_total = 0
         self._next_send_min = float(self.next_send_s.min())
+        self._next_min = np.zeros(1)
+        self._next_send_ptr = self.next_send_s.__array_interface__["data"][0]  # (kept: updated in place)
+        self._next_min_ptr = self._next_min.__array_interface__["data"][0]
         self._oldest_heard_s = np.inf  # <= every valid entry's heard time (entries only get newer)
 
     def update(self, now_s: float, est_pos: np.ndarray, est_vel: np.ndarray) -> np.ndarray:
         """One control step at `now_s` with the drones' estimates (W, N, 3); returns new (W, N)."""
+        from learn_hil.native import contiguous, kernels, ptr
+
         eps = 1e-9
+        k = kernels()
         if self._next_send_min <= now_s + eps:
-            due = self.next_send_s <= now_s + eps
-            late = now_s + eps - self.next_send_s[due]
-            self.next_send_s[due] += self.period_s * (np.floor(late / self.period_s) + 1.0)
-            self._next_send_min = float(self.next_send_s.min())
+            sent = np.empty((self.w, self.n), dtype=np.bool_)
+            count = k.radioDue(self.w * self.n, self._next_send_ptr, now_s, self.period_s, eps, ptr(sent),
+                               self._next_min_ptr)
+            self._next_send_min = float(self._next_min[0])
             lat = self.config.latency_s
             self._in_flight.append((now_s + lat, est_pos.copy() if lat > 0 else est_pos,
-                                    est_vel.copy() if lat > 0 else est_vel, due))
-            self.sent_total += int(np.count_nonzero(due))
+                                    est_vel.copy() if lat > 0 else est_vel, sent))
+            self.sent_total += count
         changed = None
         while self._in_flight and self._in_flight[0][0] <= now_s + eps:
             _, pos, vel, sent = self._in_flight.popleft()
-            heard = sent[:, None, :] & self._not_self  # (W, recv, send)
-            if self.config.loss > 0:
-                heard &= self.rng.random(heard.shape) >= self.config.loss
-            self.delivered_total += int(np.count_nonzero(heard))
+            loss = self.config.loss
             if "receive" in vars(self.table):  # receive was wrapped (the virtual fleet thins and records)
+                heard = sent[:, None, :] & self._not_self  # (W, recv, send)
+                if loss > 0:
+                    heard &= self.rng.random(heard.shape) >= loss
+                self.delivered_total += int(np.count_nonzero(heard))
                 got = self.table.receive(heard.reshape(self.w * self.n, self.n), np.repeat(pos, self.n, axis=0),
                                          np.repeat(vel, self.n, axis=0), now_s)
-            else:  # every receiver of a world hears the same packets: no per-receiver copies
-                got = self.table.receive_grouped(heard, pos, vel, now_s)
+            else:  # every receiver of a world hears the same packets (kernels.c: radioDeliver)
+                got = np.zeros(self.w * self.n, dtype=np.bool_)
+                draws = self.rng.random((self.w, self.n, self.n)) if loss > 0 else None
+                p_pos, p_vel, p_heard, p_valid, _ = self.table.pointers()
+                self.delivered_total += k.radioDeliver(
+                    self.w, self.n, ptr(sent), loss, ptr(draws), ptr(contiguous(pos)), ptr(contiguous(vel)), now_s,
+                    p_pos, p_vel, p_heard, p_valid, ptr(got))
             changed = got if changed is None else changed | got
             self._oldest_heard_s = min(self._oldest_heard_s, now_s)
         if now_s - self._oldest_heard_s > self.table.timeout_s + eps:
