@@ -208,3 +208,22 @@ def test_hover_select_margin_parsed():
     assert cfg.evaluation.hover_select_m == pytest.approx(0.05)
     with pytest.raises(TrainConfigError, match="evaluation.hover_select_m"):
         config_from_dict({"evaluation": {"hover_select_m": "tight"}}, "h.yaml")
+
+
+def test_tilt_weight_weighs_the_roll_and_pitch_modes_of_the_rotor_error():
+    import torch
+
+    from learn_hil.train.dagger import ROTOR_MODES, imitation_loss
+
+    target = torch.zeros((1, 4))
+    roll = torch.tensor(ROTOR_MODES[1:2] * 0.2, dtype=torch.float32)  # error only in the roll mode
+    collective = torch.tensor(ROTOR_MODES[0:1] * 0.2, dtype=torch.float32)
+    plain = imitation_loss(roll, target, "mse")
+    assert float(plain) == pytest.approx(0.04 / 4)  # |e|^2 = 0.04 spread over 4 rotors
+    assert float(imitation_loss(roll, target, "mse", tilt_weight=4.0)) == pytest.approx(4 * float(plain))
+    assert float(imitation_loss(collective, target, "mse", tilt_weight=4.0)) == pytest.approx(float(plain))
+    rnd = torch.randn((64, 4))
+    assert float(imitation_loss(rnd, target, "mse-clip", tilt_weight=1.0)) == pytest.approx(
+        float(torch.mean(rnd ** 2)))
+    with pytest.raises(TrainConfigError, match="dagger.tilt_weight"):
+        config_from_dict({"dagger": {"tilt_weight": 0.0}}, "t.yaml")

@@ -8,7 +8,7 @@ naming the file and the dotted key::
     device: cpu
     hidden: 32
     dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
-             batch_size, lr, weight_decay, max_samples, loss,
+             batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, reservoir_samples}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
@@ -63,6 +63,9 @@ class DaggerConfig:
     proximity_neighbor_m: float = 0.5
     # samples evicted from the recent window (max_samples) survive in a uniform reservoir of this size
     reservoir_samples: int = 0
+    # loss weight of the roll and pitch modes of the rotor error (the tilt that moves the drone
+    # sideways) relative to the collective and yaw modes; 1: the plain per-rotor loss
+    tilt_weight: float = 1.0
 
 
 @dataclass
@@ -238,6 +241,8 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("dagger.lr", f"learning rates must be > 0, got {d.lr} and {d.lr_final}")
     if d.loss not in LOSSES:
         raise err("dagger.loss", f"expected one of {', '.join(LOSSES)}, got {d.loss!r}")
+    if not d.tilt_weight > 0:
+        raise err("dagger.tilt_weight", f"must be > 0, got {d.tilt_weight}")
     if d.proximity_weight < 0 or d.reservoir_samples < 0:
         raise err("dagger.proximity_weight", f"proximity_weight and reservoir_samples must be >= 0, got "
                   f"{d.proximity_weight} and {d.reservoir_samples}")

@@ -36,8 +36,15 @@ from learn_hil.train.rollout import collect_dagger, sample_batch
 SATURATION = 1.0 - 1e-6
 
 
-def imitation_loss(raw, target, kind: str = "mse-clip", weight=None):
-    """Mean loss over (B, 4): see the module docstring. `weight` (B,) makes it a weighted mean over samples."""
+# Rotor error -> its collective, roll, pitch and yaw modes (orthonormal: the sign patterns of the
+# X mixer's rows, sim.params.mixer_matrix, over 2), so tilt_weight 1 is the plain per-rotor loss.
+ROTOR_MODES = 0.5 * np.array([[1.0, 1.0, 1.0, 1.0], [-1.0, -1.0, 1.0, 1.0], [-1.0, 1.0, 1.0, -1.0],
+                              [-1.0, 1.0, -1.0, 1.0]])
+
+
+def imitation_loss(raw, target, kind: str = "mse-clip", weight=None, tilt_weight: float = 1.0):
+    """Mean loss over (B, 4): see the module docstring. `weight` (B,) makes it a weighted mean over
+    samples; `tilt_weight` weighs the roll and pitch modes of the error (`ROTOR_MODES`)."""
     import torch
 
     if kind == "mse":
@@ -48,6 +55,10 @@ def imitation_loss(raw, target, kind: str = "mse-clip", weight=None):
         lo = target <= -SATURATION
         err = torch.where(hi, torch.clamp(err, max=0.0), err)
         err = torch.where(lo, torch.clamp(err, min=0.0), err)
+    if tilt_weight != 1.0:
+        modes = torch.as_tensor(ROTOR_MODES, dtype=err.dtype, device=err.device)
+        scale = torch.tensor([1.0, tilt_weight, tilt_weight, 1.0], dtype=err.dtype, device=err.device).sqrt()
+        err = (err @ modes.T) * scale
     if weight is None:
         return torch.mean(err**2)
     per_sample = torch.mean(err**2, dim=-1)
@@ -139,7 +150,7 @@ class Dataset:
 
 def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: int, lr: float,
         weight_decay: float, loss_kind: str, rng: np.random.Generator, device: str = "cpu",
-        optimizer=None, weight: np.ndarray | None = None) -> tuple[list[float], object]:
+        optimizer=None, weight: np.ndarray | None = None, tilt_weight: float = 1.0) -> tuple[list[float], object]:
     """Train `actor` on (obs (M, 62), target (M, 4)), optional per-sample loss `weight` (M,);
     returns (mean loss per epoch, optimizer)."""
     import torch
@@ -160,7 +171,7 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
         for start in range(0, m, batch_size):
             idx = perm[start:start + batch_size]
             raw, _ = actor(x_all[idx])
-            loss = imitation_loss(raw, y_all[idx], loss_kind, None if w_all is None else w_all[idx])
+            loss = imitation_loss(raw, y_all[idx], loss_kind, None if w_all is None else w_all[idx], tilt_weight)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
@@ -172,12 +183,13 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
     return losses, optimizer
 
 
-def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device: str = "cpu") -> float:
+def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device: str = "cpu",
+              tilt_weight: float = 1.0) -> float:
     import torch
 
     with torch.no_grad():
         raw, _ = actor(torch.from_numpy(obs).to(device))
-        return float(imitation_loss(raw, torch.from_numpy(target).to(device), loss_kind))
+        return float(imitation_loss(raw, torch.from_numpy(target).to(device), loss_kind, tilt_weight=tilt_weight))
 
 
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
@@ -219,7 +231,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         if not warm:
             normalizer.apply_to(actor)
         new_obs, new_tgt = np.concatenate(fresh_obs), np.concatenate(fresh_tgt)
-        loss_before = eval_loss(actor, new_obs, new_tgt, d.loss, device)
+        loss_before = eval_loss(actor, new_obs, new_tgt, d.loss, device, d.tilt_weight)
         frac = it / max(d.iterations - 1, 1)
         lr = math.exp(math.log(d.lr) + frac * (math.log(d.lr_final) - math.log(d.lr)))
         obs, tgt = data.arrays()
@@ -227,7 +239,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         t_fit = time.perf_counter()
         losses, optimizer = fit(actor, obs, tgt, epochs=d.epochs, batch_size=d.batch_size, lr=lr,
                                 weight_decay=d.weight_decay, loss_kind=d.loss, rng=rng, device=device,
-                                optimizer=optimizer, weight=weight)
+                                optimizer=optimizer, weight=weight, tilt_weight=d.tilt_weight)
         fit_s = time.perf_counter() - t_fit
         roll_s = sum(s["wall_s"] for s in roll_stats)
         drone_steps = sum(s["drone_steps"] for s in roll_stats)
