@@ -130,3 +130,12 @@ def test_tof_rays_equal_the_analytic_intersections():
     ref = _reference_rays(origin, yaw, xy, r, mask, half)
     assert np.allclose(got, ref, rtol=0, atol=1e-12)
     assert np.all(got[0] == 0.0) and np.any(got[1] > 0) and np.any(got < 2.0) and np.any(got == 2.0)
+
+
+def test_native_kernels_compile_warning_free(tmp_path):
+    from learn_hil.firmware import build as fb
+    from learn_hil.native import SOURCE
+
+    fb.strict_compile(fb.HOST_CC, ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", *fb.WARNING_FLAGS], [SOURCE], [],
+                      tmp_path)
+    assert (tmp_path / "kernels.o").is_file()

@@ -30,7 +30,9 @@ from learn_hil.firmware.build import (
 )
 
 SOURCE = Path(__file__).with_name("kernels.c")
-CFLAGS = ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", *WARNING_FLAGS]
+# (no -Werror at run time: a newer compiler's new warning must not stop a user's simulation; the
+# test suite compiles kernels.c with WARNING_FLAGS, -Werror included)
+CFLAGS = ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", *[f for f in WARNING_FLAGS if f != "-Werror"]]
 
 _P = ctypes.c_void_p
 _I32 = ctypes.c_int32
