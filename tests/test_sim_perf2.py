@@ -134,8 +134,8 @@ def test_tof_rays_equal_the_analytic_intersections():
 
 def test_native_kernels_compile_warning_free(tmp_path):
     from learn_hil.firmware import build as fb
-    from learn_hil.native import SOURCE
+    from learn_hil.native import NATIVE_DIR, SOURCES
 
-    fb.strict_compile(fb.HOST_CC, ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", *fb.WARNING_FLAGS], [SOURCE], [],
-                      tmp_path)
-    assert (tmp_path / "kernels.o").is_file()
+    fb.strict_compile(fb.HOST_CC, ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", *fb.WARNING_FLAGS], list(SOURCES),
+                      [NATIVE_DIR], tmp_path)
+    assert len(SOURCES) >= 6 and all((tmp_path / (src.stem + ".o")).is_file() for src in SOURCES)

@@ -1,7 +1,7 @@
-"""Host-compiled numeric kernels (`kernels.c`: simulator physics, ToF, collisions, neighbor
-tables, flat outputs): built once per machine, loaded with ctypes.
+"""Host-compiled numeric kernels, one C file per idea (dynamics.c, tof.c, collisions.c,
+neighbors.c, radio.c, trajectory.c; common.h): built once per machine, loaded with ctypes.
 
-`kernels()` compiles `learn_hil/native/kernels.c` with the host compiler into
+`kernels()` compiles the C files of `learn_hil/native/` with the host compiler into one library
 
     $LEARN_HIL_CACHE_DIR (default ~/.cache/learn-hil)/native/kernels-<key>/libkernels.so
 
@@ -29,9 +29,11 @@ from learn_hil.firmware.build import (
     run_compiler,
 )
 
-SOURCE = Path(__file__).with_name("kernels.c")
+NATIVE_DIR = Path(__file__).parent
+SOURCES = tuple(sorted(NATIVE_DIR.glob("*.c")))
+HEADERS = tuple(sorted(NATIVE_DIR.glob("*.h")))
 # (no -Werror at run time: a newer compiler's new warning must not stop a user's simulation; the
-# test suite compiles kernels.c with WARNING_FLAGS, -Werror included)
+# test suite compiles the sources with WARNING_FLAGS, -Werror included)
 CFLAGS = ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", *[f for f in WARNING_FLAGS if f != "-Werror"]]
 
 _P = ctypes.c_void_p
@@ -59,14 +61,18 @@ _LOCK = threading.Lock()
 def build() -> Path:
     """Path of the built shared library (compiled on first use, then cached)."""
     cc = find_compiler(HOST_CC, "the compiled numeric kernels (learn_hil/native)")
-    text = SOURCE.read_bytes()
-    key = hashlib.sha256(text + " ".join(CFLAGS).encode() + compiler_id(cc).encode()).hexdigest()[:12]
+    digest = hashlib.sha256()
+    for path in SOURCES + HEADERS:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    digest.update(" ".join(CFLAGS).encode() + compiler_id(cc).encode())
+    key = digest.hexdigest()[:12]
     build_dir = cache_root().parent / "native" / f"kernels-{key}"
     lib = build_dir / "libkernels.so"
     if not lib.is_file():
         build_dir.mkdir(parents=True, exist_ok=True)
         tmp = build_dir / f".libkernels.{os.getpid()}.so"
-        run_compiler([cc, *CFLAGS, "-shared", "-o", str(tmp), str(SOURCE), "-lm"], build_dir, "native kernels build")
+        run_compiler([cc, *CFLAGS, "-shared", "-o", str(tmp), *map(str, SOURCES), "-lm"], build_dir,
+                     "native kernels build")
         tmp.replace(lib)
     return lib
 

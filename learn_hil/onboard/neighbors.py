@@ -70,7 +70,7 @@ def neighbor_observation_into(obs: np.ndarray, count: np.ndarray, select: np.nda
     """`neighbor_observation` written in place into obs (B, 12) float32 and count (B,) int64 (both
     C-contiguous), only for the rows where `select` (B,) bool is set (None: every row).
 
-    One compiled loop (`learn_hil/native/kernels.c: nbrObservation`): per row a scan of the S slots
+    One compiled loop (`learn_hil/native/neighbors.c: nbrObservation`): per row a scan of the S slots
     that keeps the K best by (|dp|, id), then the clipped features and the placeholders.
     """
     from learn_hil.native import contiguous, kernels, ptr

@@ -42,7 +42,7 @@ class Collisions:
     collided (W, N) bool: any quad-quad, quad-obstacle, wall or floor event so far.
     Contact state (bool): qq_contact (W, N, N), qo_contact (W, N, O), wall_contact, floor_contact (W, N).
 
-    One compiled pass per check (`kernels.c: simCollide`) does the detection, the onsets and the
+    One compiled pass per check (`native/collisions.c: simCollide`) does the detection, the onsets and the
     responses; the random draws come from pools of standard normals and U[0, 1) numbers drawn
     from the simulator's generator in blocks.
     """

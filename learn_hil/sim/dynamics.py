@@ -114,7 +114,7 @@ class Dynamics:
     """Integrator with the constants of one `QuadParams` pre-computed.
 
     `advance` integrates several physics steps with one held command in one compiled pass
-    (`kernels.c: simAdvance`); `integrate` is one step of it with the thrust noise drawn from `rng`.
+    (`native/dynamics.c: simAdvance`); `integrate` is one step of it with the thrust noise drawn from `rng`.
     """
 
     def __init__(self, params: QuadParams = CF21, dt_s: float = 0.005, *, reortho_every: int = 8):
@@ -145,7 +145,7 @@ class Dynamics:
         self._cache: dict[int, tuple[np.ndarray, int]] = {}
 
     def _consts(self, n_steps: int) -> tuple[np.ndarray, int]:
-        """The constants of `kernels.c: simAdvance` for `n_steps` sub-steps (layout documented
+        """The constants of `native/dynamics.c: simAdvance` for `n_steps` sub-steps (layout documented
         there) and their address."""
         from learn_hil.native import ptr
 
@@ -171,7 +171,7 @@ class Dynamics:
 
         noise_factor (n_steps, M, 4): the multiplicative thrust factor 1 + n of each sub-step
         (the OU noise, see `OUThrustNoise`), or None for no noise. The equations of the module
-        docstring, sub-step by sub-step, in one compiled pass (`kernels.c: simAdvance`; the
+        docstring, sub-step by sub-step, in one compiled pass (`native/dynamics.c: simAdvance`; the
         translation uses the closed form of the recursion); `st.thrust_n` ends as the last
         sub-step's rotor thrusts.
         """
@@ -248,7 +248,7 @@ def rotation_to_quat_xyzw(rot: np.ndarray) -> np.ndarray:
     """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions x, y, z, w with w >= 0.
 
     |x| = sqrt(1 + m00 - m11 - m22) / 2 (y, z, w likewise from the diagonal), the signs of x, y, z
-    from m21 - m12, m02 - m20, m10 - m01, normalised (`kernels.c: rotToQuat`).
+    from m21 - m12, m02 - m20, m10 - m01, normalised (`native/dynamics.c: rotToQuat`).
     """
     from learn_hil.native import contiguous, kernels, ptr
 

@@ -96,7 +96,7 @@ class Radio:
                 self.delivered_total += int(np.count_nonzero(heard))
                 got = self.table.receive(heard.reshape(self.w * self.n, self.n), np.repeat(pos, self.n, axis=0),
                                          np.repeat(vel, self.n, axis=0), now_s)
-            else:  # every receiver of a world hears the same packets (kernels.c: radioDeliver)
+            else:  # every receiver of a world hears the same packets (native/radio.c: radioDeliver)
                 got = np.zeros(self.w * self.n, dtype=np.bool_)
                 draws = self.rng.random((self.w, self.n, self.n)) if loss > 0 else None
                 p_pos, p_vel, p_heard, p_valid, _ = self.table.pointers()

@@ -43,7 +43,7 @@ def cast_rays_in_worlds(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, world: 
     Walls: a ray heads for the plane sign(d) * half along each axis, at distance
     (half - sign(d) o) / |d|. Cylinders: |o + t d - c|^2 = r^2; with e = c - o the first hit is
     t = d.e - sqrt((d.e)^2 - |e|^2 + r^2) when the centre is ahead (d.e > 0) and the root is
-    real. One compiled loop over drones, cylinders in reach and rays (`kernels.c: simCastRays`).
+    real. One compiled loop over drones, cylinders in reach and rays (`native/tof.c: simCastRays`).
     """
     from learn_hil.native import contiguous, kernels, ptr
 

@@ -17,7 +17,7 @@ GRAVITY_MPS2 = 9.81
 
 def flat_outputs(acc_mps2: np.ndarray, jerk_mps3: np.ndarray, yaw_rad: np.ndarray,
                  yaw_rate_radps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation (body to world) and body rates from flat outputs (`native/kernels.c: flatOutputs`).
+    """Rotation (body to world) and body rates from flat outputs (`native/trajectory.c: flatOutputs`).
 
     acc_mps2, jerk_mps3: (..., 3); yaw_rad, yaw_rate_radps: (...,).
     Returns R (..., 3, 3) with columns x_b, y_b, z_b, and omega_body (..., 3) in rad/s.
@@ -43,7 +43,7 @@ def goal_from_derivatives(derivs: np.ndarray) -> np.ndarray:
     """The 13-value goal (layout.GOAL_DIM) from derivatives 0..3 of (x, y, z, yaw).
 
     derivs: (..., 4, 4) indexed [derivative, axis]. Returns (..., 13): p, v, a, omega_body, yaw
-    (`native/kernels.c: flatGoal`, the body rates of `flat_outputs`).
+    (`native/trajectory.c: flatGoal`, the body rates of `flat_outputs`).
     """
     from learn_hil.native import kernels, ptr
 

@@ -179,7 +179,7 @@ class TrajectoryBatch:
 
         t_s (n_traj,): each trajectory at its own time -> (n_traj, 13 | 16); with `shared_times`,
         t_s (C,): every trajectory at each time -> (C, n_traj, 13 | 16). Times are clipped to
-        [0, total]; one compiled pass (`native/kernels.c: trajEvaluate`).
+        [0, total]; one compiled pass (`native/trajectory.c: trajEvaluate`).
         """
         from learn_hil.native import kernels, ptr
 
