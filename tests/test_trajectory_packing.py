@@ -47,7 +47,7 @@ def test_poly4d_round_trip_is_byte_exact(seed, n):
 
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 10_000), n=st.integers(2, 40))
-def test_compressed_round_trip_is_byte_exact_and_within_2_mm(seed, n):
+def test_compressed_round_trip_is_byte_exact_and_within_the_documented_bound(seed, n):
     traj = _traj(seed, n)
     data = pack_compressed(traj)
     back = unpack_compressed(data, traj.n_pieces)
@@ -56,9 +56,9 @@ def test_compressed_round_trip_is_byte_exact_and_within_2_mm(seed, n):
     err = np.abs(back.evaluate(t) - traj.evaluate(t))
     # the documented bound per axis: 0.5 mm (rounded control points) + |v| x 0.5 ms (end times rounded
     # to the ms); the random walks here reach several m/s, so the speed term is the axis' peak speed
-    v_peak = np.abs(traj.derivatives(t, 1)[:, 1, :3]).max(axis=0)
-    assert np.all(err[:, :3].max(axis=0) <= 0.5e-3 + 0.5e-3 * v_peak + 1e-6)
-    assert np.degrees(err[:, 3].max()) < 0.2
+    rate_peak = np.abs(traj.derivatives(t, 1)[:, 1, :]).max(axis=0)  # m/s for x, y, z; rad/s for yaw
+    assert np.all(err[:, :3].max(axis=0) <= 0.5e-3 + 0.5e-3 * rate_peak[:3] + 1e-6)
+    assert err[:, 3].max() <= np.radians(0.05) + 0.5e-3 * rate_peak[3] + 1e-6  # 0.05 deg + |yaw rate| x 0.5 ms
     assert abs(back.total_duration_s - traj.total_duration_s) <= 0.0005
 
 
