@@ -54,11 +54,12 @@ def test_compressed_round_trip_is_byte_exact_and_within_the_documented_bound(see
     assert pack_compressed(back) == data
     t = np.linspace(0, traj.total_duration_s, 2000)
     err = np.abs(back.evaluate(t) - traj.evaluate(t))
-    # the documented bound per axis: 0.5 mm (rounded control points) + |v| x 0.5 ms (end times rounded
-    # to the ms); the random walks here reach several m/s, so the speed term is the axis' peak speed
+    # the documented bound per axis: 1 mm / 0.1 deg (rounded control points, linear-format pieces)
+    # + |rate| x 0.5 ms (end times rounded to the ms); the random walks here reach several m/s, so the
+    # rate term uses the axis' peak rate
     rate_peak = np.abs(traj.derivatives(t, 1)[:, 1, :]).max(axis=0)  # m/s for x, y, z; rad/s for yaw
-    assert np.all(err[:, :3].max(axis=0) <= 0.5e-3 + 0.5e-3 * rate_peak[:3] + 1e-6)
-    assert err[:, 3].max() <= np.radians(0.05) + 0.5e-3 * rate_peak[3] + 1e-6  # 0.05 deg + |yaw rate| x 0.5 ms
+    assert np.all(err[:, :3].max(axis=0) <= 1e-3 + 0.5e-3 * rate_peak[:3] + 1e-6)
+    assert err[:, 3].max() <= np.radians(0.1) + 0.5e-3 * rate_peak[3] + 1e-6
     assert abs(back.total_duration_s - traj.total_duration_s) <= 0.0005
 
 

@@ -11,7 +11,8 @@ order x, y, z, yaw, omitting the first (the previous piece's last point). Pieces
 
 Approximation of the compressed format: control points are rounded to 1 mm (0.1 degree), so by
 the convex-hull property of Bezier curves each piece's position is off by at most 0.5 mm
-(0.05 degree) for its own duration. Durations are rounded so that the piece *end times* are the
+(0.05 degree) for its own duration; a piece stored in the linear format (its rounded control
+points lie on the rounded line) by at most 1 mm (0.1 degree). Durations are rounded so that the piece *end times* are the
 nearest millisecond (no drift accumulates), which shifts the timing by at most 0.5 ms, another
 <= v * 0.5 ms (0.25 mm at 0.5 m/s). C0 is exact; velocity and higher derivatives stay continuous
 up to these roundings. The packer emits formats 0, 1 and 3; the unpacker reads all four.
