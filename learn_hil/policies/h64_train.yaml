@@ -1,6 +1,9 @@
 # Candidate recipe: a wider actor (H = 64) trained from scratch by DAgger on the perception-aware
 # expert (the SBC keeps only the obstacles a ToF sector sees, SBCConfig.tof_view_only):
 #   learn-hil train learn_hil/policies/h64_train.yaml --out /work/train_h64
+# Result (2026-12-13, stopped after 12 of 24 iterations): iteration 10 on 50 held-out trials: Swap Goal 0.630
+# (shipped 0.598), but from iteration 8 on it climbs away in hover.yaml (2 m off after 6 s), and H = 64 costs
+# ~4x the onboard budget - not shipped.
 seed: 5
 device: cpu
 hidden: 64

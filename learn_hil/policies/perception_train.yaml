@@ -2,6 +2,8 @@
 # obstacles a ToF sector can see (SBCConfig.tof_view_only), so the labels depend only on what the
 # student observes:
 #   learn-hil train learn_hil/policies/perception_train.yaml --out /work/train_view
+# Result (2026-12-13, stopped after 12 of 20 iterations): best-scoring iteration 7 (ccb28f98), 50 held-out
+# Swap Goal trials: quad success 0.573 (shipped 728f1700: 0.598) - not shipped.
 seed: 4
 device: cpu
 hidden: 32

@@ -1,6 +1,8 @@
 # Stage 2 experiment: PPO with the asymmetric critic and the SBC-guided reward, fine-tuning the
 # shipped policy (728f1700); the one DAgger iteration at lr 1e-6 only fills the normalisation:
 #   learn-hil train learn_hil/policies/ppo_train.yaml --out /work/train_ppo
+# Result (2026-12-13): selection Swap Goal 0.42-0.62 for 30 iterations, hover drift 0.025 -> 0.11 m, then
+# collapse (Straight Line 0.21 at iteration 38); ppo_018 on 50 held-out trials: Swap Goal 0.560 - not shipped.
 seed: 6
 device: cpu
 hidden: 32

@@ -1,6 +1,8 @@
 # Candidate: the shipped policy (728f1700) continued with the roll/pitch modes of the rotor error
 # weighted x4 (dagger.tilt_weight) on the perception-aware expert (SBCConfig.tof_view_only):
 #   learn-hil train learn_hil/policies/tilt_train.yaml --out /work/train_tilt
+# Result (2026-12-13): best.pt = iteration 12; 50 held-out trials: Swap Goal 0.603 / 0.120, Straight Line
+# 0.892 / 0.440 (shipped: 0.598 / 0.040 and 0.943 / 0.660); hovers within 0.02 m - not shipped.
 seed: 7
 device: cpu
 hidden: 32
