@@ -44,6 +44,7 @@ _SIGNATURES = {
     "simAdvance": (None, [_I32, _I32, _P, _P, _P, _P, _P, _P, _P, _P, _P, _I64]),
     "simCastRays": (None, [_I32, _I32, _P, _P, _P, _P, _P, _P, _P, _I32, _D, _P]),
     "simTofFrames": (None, [_I32, _P, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _D, _P, _P]),
+    "tofQuantize": (None, [_I32, _P, _D, _P]),
     "rotToQuat": (None, [_I32, _P, _P]),
     "simEstimate": (None, [_I32, _P, _P, _P, _P, _P, _P]),
     "flatOutputs": (None, [_I32, _P, _P, _P, _P, _D, _P, _P]),
@@ -102,3 +103,24 @@ def contiguous(a: np.ndarray, dtype=np.float64) -> np.ndarray:
     if a.dtype == dtype and a.flags.c_contiguous:
         return a
     return np.ascontiguousarray(a, dtype=dtype)
+
+
+class PointerCache:
+    """The addresses of a fixed set of arrays that kernels read and write in place, taken again
+    only when one of them was replaced (an identity check per call instead of an address lookup
+    per array); on a replacement each array is checked to be C-contiguous, writeable, of its dtype."""
+
+    def __init__(self) -> None:
+        self._held: tuple[np.ndarray, ...] = ()
+        self._ptrs: tuple[int, ...] = ()
+
+    def of(self, arrays: tuple[np.ndarray, ...], dtypes: tuple) -> tuple[int, ...]:
+        held = self._held
+        if len(arrays) == len(held) and all(a is b for a, b in zip(arrays, held, strict=True)):
+            return self._ptrs
+        for a, kind in zip(arrays, dtypes, strict=True):
+            if not (a.dtype == kind and a.flags.c_contiguous and a.flags.writeable):
+                raise ValueError(f"kernel arrays must be C-contiguous writeable {np.dtype(kind)}, "
+                                 f"got {a.dtype} of shape {a.shape}")
+        self._held, self._ptrs = tuple(arrays), tuple(ptr(a) for a in arrays)
+        return self._ptrs

@@ -54,6 +54,15 @@ void simCastRays(int32_t b, int32_t n_obs, const double *origin, const double *y
   }
 }
 
+/* Ranges in metres (n,) -> int16 millimetres as the sensor reports them: clipped to [0, max],
+ * rounded to nearest, ties to even. */
+void tofQuantize(int32_t n, const double *range_m, double max_range_m, int16_t *mm) {
+  for (int32_t k = 0; k < n; k++) {
+    const double m = clampD(range_m[k], 0.0, max_range_m) * 1000.0;
+    mm[k] = (int16_t)((m + 0x1p52) - 0x1p52); /* round to nearest even (exact for 0 <= m < 2^51) */
+  }
+}
+
 /* Fresh ToF frames of the drones idx (b,) (flat, world = idx / n_per_world) from the state pos
  * (M, 3), rot (M, 3, 3) (yaw of the body x axis): ranges + noise (b, n_rays) (NULL: none),
  * clipped to [0, max], in mm rounded to nearest (ties to even), written to rows idx of tof_mm
@@ -68,11 +77,9 @@ void simTofFrames(int32_t b, const int64_t *idx, int32_t n_per_world, int32_t n_
     castOne(pos[3 * d], pos[3 * d + 1], atan2(r[3], r[0]), cyl_xy + (size_t)wi * (size_t)n_obs * 2,
             cyl_r2 + (size_t)wi * (size_t)n_obs, n_obs, half_room[2 * wi], half_room[2 * wi + 1], ray_cs, n_rays,
             max_range_m, rng);
-    int16_t *out = tof_mm + (size_t)d * (size_t)n_rays;
-    for (int32_t k = 0; k < n_rays; k++) {
-      double m = rng[k] + (noise != NULL ? noise[(size_t)i * (size_t)n_rays + (size_t)k] : 0.0);
-      m = clampD(m, 0.0, max_range_m) * 1000.0;
-      out[k] = (int16_t)((m + 0x1p52) - 0x1p52); /* round to nearest, ties to even (0 <= m < 2^51) */
+    if (noise != NULL) {
+      for (int32_t k = 0; k < n_rays; k++) rng[k] += noise[(size_t)i * (size_t)n_rays + (size_t)k];
     }
+    tofQuantize(n_rays, rng, max_range_m, tof_mm + (size_t)d * (size_t)n_rays);
   }
 }

@@ -31,11 +31,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from learn_hil.native import PointerCache, contiguous, kernels, ptr
 from learn_hil.onboard import layout
 
 K = layout.NEIGHBOR_K
 _PLACEHOLDER_DP = np.array(layout.NEIGHBOR_PLACEHOLDER_DP_M, dtype=np.float64)
-_PLACEHOLDER_PTR = _PLACEHOLDER_DP.__array_interface__["data"][0]
+_PLACEHOLDER_PTR = ptr(_PLACEHOLDER_DP)
+_TABLE_DTYPES = (np.float64, np.float64, np.float64, np.bool_)
 
 
 _ROW_VIEW = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
@@ -68,25 +70,27 @@ def neighbor_observation_into(obs: np.ndarray, count: np.ndarray, select: np.nda
                               self_vel: np.ndarray, nbr_pos: np.ndarray, nbr_vel: np.ndarray, valid: np.ndarray,
                               nbr_id: np.ndarray, *, ablate: bool = False) -> None:
     """`neighbor_observation` written in place into obs (B, 12) float32 and count (B,) int64 (both
-    C-contiguous), only for the rows where `select` (B,) bool is set (None: every row).
-
-    One compiled loop (`learn_hil/native/neighbors.c: nbrObservation`): per row a scan of the S slots
-    that keeps the K best by (|dp|, id), then the clipped features and the placeholders.
-    """
-    from learn_hil.native import contiguous, kernels, ptr
-
+    C-contiguous), only for the rows where `select` (B,) bool is set (None: every row)."""
     b, s = np.shape(valid)
     if obs.shape != (b, 6 * K) or obs.dtype != np.float32 or not obs.flags.c_contiguous:
         raise ValueError(f"obs must be a C-contiguous float32 array of shape {(b, 6 * K)}")
     if count.shape != (b,) or count.dtype != np.int64 or not count.flags.c_contiguous:
         raise ValueError(f"count must be a C-contiguous int64 array of shape {(b,)}")
     ids = contiguous(np.asarray(nbr_id), np.int64)
-    sel = None if select is None else contiguous(select, np.bool_)
+    _select(b, s, self_pos, self_vel, ptr(contiguous(nbr_pos)), ptr(contiguous(nbr_vel)),
+            ptr(contiguous(valid, np.bool_)), ids, select, ablate, ptr(obs), ptr(count))
+
+
+def _select(b: int, s: int, self_pos: np.ndarray, self_vel: np.ndarray, p_pos: int, p_vel: int, p_valid: int,
+            ids: np.ndarray, select: np.ndarray | None, ablate: bool, p_obs: int, p_count: int) -> None:
+    """Rules 4-7 in one compiled loop (`learn_hil/native/neighbors.c: nbrObservation`): per row a
+    scan of the S slots that keeps the K best by (|dp|^2, id), then the clipped features and the
+    placeholders. ids: int64 (S,) or (B, S)."""
+    sel = None if select is None else ptr(contiguous(select, np.bool_))
     kernels().nbrObservation(
-        b, s, K, ptr(contiguous(self_pos)), ptr(contiguous(self_vel)), ptr(contiguous(nbr_pos)),
-        ptr(contiguous(nbr_vel)), ptr(contiguous(valid, np.bool_)), ptr(ids), int(ids.ndim == 2), ptr(sel),
-        layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR, int(bool(ablate or s == 0)),
-        ptr(obs), ptr(count))
+        b, s, K, ptr(contiguous(self_pos)), ptr(contiguous(self_vel)), p_pos, p_vel, p_valid, ptr(ids),
+        int(ids.ndim == 2), sel, layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR,
+        int(bool(ablate or s == 0)), p_obs, p_count)
 
 
 class NeighborTable:
@@ -104,37 +108,22 @@ class NeighborTable:
         self.vel = np.zeros((n_tables, s, 3))
         self.heard_s = np.full((n_tables, s), -np.inf)
         self.valid = np.zeros((n_tables, s), dtype=bool)
-        self._held: tuple = ()
-        self._ptrs: tuple[int, ...] = ()
+        self._ids64 = contiguous(ids, np.int64)  # the tie-break ids as the kernels take them
+        self._pointers = PointerCache()
 
     def pointers(self) -> tuple[int, ...]:
-        """Addresses of pos, vel, heard_s, valid and the int64 ids for the compiled kernels (taken
-        again when an array was replaced)."""
-        now = (self.pos, self.vel, self.heard_s, self.valid, self.ids)
-        if len(self._held) == 5 and all(a is b for a, b in zip(now, self._held, strict=True)):
-            return self._ptrs
-        from learn_hil.native import contiguous, ptr
-
-        for arr, kind in zip(now[:4], (np.float64, np.float64, np.float64, np.bool_), strict=True):
-            if not (arr.dtype == kind and arr.flags.c_contiguous and arr.flags.writeable):
-                raise ValueError(f"NeighborTable arrays must stay C-contiguous writeable {np.dtype(kind)}")
-        self._ids64 = contiguous(np.asarray(self.ids), np.int64)
-        self._held, self._ptrs = now, tuple(ptr(a) for a in now[:4]) + (ptr(self._ids64),)
-        return self._ptrs
+        """Addresses of pos, vel, heard_s, valid for the compiled kernels (taken again when an
+        array was replaced)."""
+        return self._pointers.of((self.pos, self.vel, self.heard_s, self.valid), _TABLE_DTYPES)
 
     def observe_into(self, obs: np.ndarray, count: np.ndarray, select: np.ndarray, self_pos: np.ndarray,
                      self_vel: np.ndarray, *, ablate: bool = False, out_ptrs: tuple[int, int] | None = None) -> None:
         """`neighbor_observation_into` of these tables (rows where `select` (B,) bool is set), with
         the tables' addresses cached; `out_ptrs`: the addresses of obs and count when known."""
-        from learn_hil.native import contiguous, kernels, ptr
-
         b, s = self.valid.shape
-        p_pos, p_vel, _, p_valid, p_ids = self.pointers()
+        p_pos, p_vel, _, p_valid = self.pointers()
         o_obs, o_count = out_ptrs if out_ptrs is not None else (ptr(obs), ptr(count))
-        kernels().nbrObservation(
-            b, s, K, ptr(contiguous(self_pos)), ptr(contiguous(self_vel)), p_pos, p_vel, p_valid, p_ids,
-            int(self._ids64.ndim == 2), ptr(contiguous(select, np.bool_)), layout.NEIGHBOR_POS_CLIP_M,
-            layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR, int(bool(ablate or s == 0)), o_obs, o_count)
+        _select(b, s, self_pos, self_vel, p_pos, p_vel, p_valid, self._ids64, select, ablate, o_obs, o_count)
 
     def receive(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, now_s: float) -> np.ndarray:
         """Store packets: mask (B, S) which slots heard a packet now, pos/vel (B, S, 3) their contents.

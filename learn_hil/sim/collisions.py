@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from learn_hil.native import PointerCache, kernels, ptr
 from learn_hil.sim.dynamics import RigidBodyState
 from learn_hil.sim.params import CF21, QuadParams
 
@@ -32,6 +33,7 @@ QO_SPIN_RADPS = (np.pi / 2, np.pi)  # paper section Scenario design
 WALL_SPIN_RADPS = (np.pi / 2, np.pi)  # our choice: like an obstacle
 SPEED_FACTOR = (0.2, 0.8)  # paper: speed reduced by 20-80 %
 VEL_NOISE_RATIO = 0.1  # our choice: the paper says "random noise"
+_OWN_DTYPES = (np.float64,) * 4 + (np.bool_,) * 6 + (np.int64,) * 5
 
 
 class Collisions:
@@ -83,17 +85,12 @@ class Collisions:
         self._normals = np.zeros(0)
         self._uniforms = np.zeros(0)
         self._used = np.zeros(2, dtype=np.int64)  # normals, uniforms taken from the pools
-        from learn_hil.native import ptr
-
         self._geo_ptr, self._scratch_ptr = ptr(self._geo), ptr(self._scratch)
         self._pool_ptrs = (0, 0)
-        self._own_arrays: tuple[np.ndarray, ...] = ()
-        self._own_ptrs: tuple[int, ...] | None = None  # addresses of the arrays above
+        self._own = PointerCache()  # addresses of the geometry, contact state and counters
 
     def apply(self, st: RigidBodyState, rng: np.random.Generator, dt_s: float) -> None:
         """Detect contacts, count onsets and apply the responses to `st` in place."""
-        from learn_hil.native import kernels, ptr
-
         w, n = self.w, self.n
         need_n, need_u = 15 * w * n, 6 * w * n  # the most one check can take
         if len(self._normals) - self._used[0] < need_n or len(self._uniforms) - self._used[1] < need_u:
@@ -104,16 +101,11 @@ class Collisions:
             self._pool_ptrs = (ptr(self._normals), ptr(self._uniforms))
         if self._geo[2] != FLOOR_FRICTION * self.params.gravity_mps2 * dt_s:
             self._geo[2] = FLOOR_FRICTION * self.params.gravity_mps2 * dt_s
-        own = (self._obstacle_xy, self._reach, self._upper, self._lower, self.qq_contact, self.qo_contact,
-               self.wall_contact, self.floor_contact, self.crashed, self.collided, self.qq_collisions,
-               self.qo_collisions, self.wall_collisions, self.floor_collisions, self.qq_pair_collisions)
-        if self._own_ptrs is None or not all(a is b for a, b in zip(own, self._own_arrays, strict=True)):
-            kinds = (np.float64,) * 4 + (np.bool_,) * 6 + (np.int64,) * 5
-            for a, kind in zip(own, kinds, strict=True):  # (one replaced from outside must still fit the kernel)
-                if not (a.dtype == kind and a.flags.c_contiguous and a.flags.writeable):
-                    raise ValueError(f"Collisions state arrays must stay C-contiguous writeable {np.dtype(kind)}")
-            self._own_arrays, self._own_ptrs = own, tuple(ptr(a) for a in own)
+        own = self._own.of((self._obstacle_xy, self._reach, self._upper, self._lower, self.qq_contact,
+                            self.qo_contact, self.wall_contact, self.floor_contact, self.crashed, self.collided,
+                            self.qq_collisions, self.qo_collisions, self.wall_collisions, self.floor_collisions,
+                            self.qq_pair_collisions), _OWN_DTYPES)
         pos, vel, _, omega, _, _ = st.pointers()
         used = ptr(self._used)
-        kernels().simCollide(w, n, self._reach.shape[1], self._geo_ptr, pos, vel, omega, *self._own_ptrs,
+        kernels().simCollide(w, n, self._reach.shape[1], self._geo_ptr, pos, vel, omega, *own,
                              self._pool_ptrs[0], used, self._pool_ptrs[1], used + 8, self._scratch_ptr)

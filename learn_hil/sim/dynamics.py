@@ -22,7 +22,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from learn_hil.native import PointerCache, contiguous, kernels, ptr
 from learn_hil.sim.params import CF21, QuadParams, mixer_matrix
+
+_FLOAT64_X6 = (np.float64,) * 6
 
 # Generators of so(3): skew(phi) = (phi @ _SKEW).reshape(3, 3).
 _SKEW = np.zeros((3, 9))
@@ -73,27 +76,23 @@ class RigidBodyState:
     thrust_noise: np.ndarray
     thrust_n: np.ndarray
     steps: int = 0
-    _pointers: tuple = field(default=((), ()), repr=False, compare=False)
+    _pointers: PointerCache = field(default_factory=PointerCache, repr=False, compare=False)
 
     KERNEL_FIELDS = ("pos", "vel", "rot", "omega", "motor_sqrt", "thrust_n")
 
     def pointers(self) -> tuple[int, ...]:
         """Data addresses of pos, vel, rot, omega, motor_sqrt, thrust_n for the compiled kernels
-        (which update them in place). An array replaced from outside, or not C-contiguous
-        writeable float64, is noticed here (and copied into that form) before its address is taken."""
-        held, ptrs = self._pointers
-        now = (self.pos, self.vel, self.rot, self.omega, self.motor_sqrt, self.thrust_n)
-        if len(held) == 6 and all(a is b for a, b in zip(now, held, strict=True)):
-            return ptrs
-        from learn_hil.native import ptr
-
-        for name in self.KERNEL_FIELDS:
-            arr = getattr(self, name)
-            if not (arr.dtype == np.float64 and arr.flags.c_contiguous and arr.flags.writeable):
-                setattr(self, name, np.array(arr, dtype=np.float64))
-        now = tuple(getattr(self, name) for name in self.KERNEL_FIELDS)
-        self._pointers = (now, tuple(ptr(a) for a in now))
-        return self._pointers[1]
+        (which update them in place). An array replaced from outside is noticed here; one that is
+        not C-contiguous writeable float64 is copied into that form before its address is taken."""
+        arrays = tuple(getattr(self, name) for name in self.KERNEL_FIELDS)
+        try:
+            return self._pointers.of(arrays, _FLOAT64_X6)
+        except ValueError:
+            for name in self.KERNEL_FIELDS:
+                arr = getattr(self, name)
+                if not (arr.dtype == np.float64 and arr.flags.c_contiguous and arr.flags.writeable):
+                    setattr(self, name, np.array(arr, dtype=np.float64))
+            return self._pointers.of(tuple(getattr(self, name) for name in self.KERNEL_FIELDS), _FLOAT64_X6)
 
     @classmethod
     def hovering(cls, pos: np.ndarray, yaw_rad: np.ndarray, params: QuadParams = CF21) -> RigidBodyState:
@@ -147,8 +146,6 @@ class Dynamics:
     def _consts(self, n_steps: int) -> tuple[np.ndarray, int]:
         """The constants of `native/dynamics.c: simAdvance` for `n_steps` sub-steps (layout documented
         there) and their address."""
-        from learn_hil.native import ptr
-
         c = self._cache.get(n_steps)
         if c is None:
             k = np.arange(1, n_steps + 1)
@@ -175,18 +172,13 @@ class Dynamics:
         translation uses the closed form of the recursion); `st.thrust_n` ends as the last
         sub-step's rotor thrusts.
         """
-        from learn_hil.native import contiguous, kernels, ptr
-
         m = sqrt_cmd.shape[0]
         pos, vel, rot, omega, motor_sqrt, thrust_n = st.pointers()
         sq = contiguous(sqrt_cmd)
         factor = None if noise_factor is None else contiguous(noise_factor)
         if factor is not None and factor.shape != (n_steps, m, 4):
             raise ValueError(f"noise_factor must have shape {(n_steps, m, 4)}, got {factor.shape}")
-        consts = self._cache.get(n_steps)
-        if consts is None:
-            consts = self._consts(n_steps)
-        kernels().simAdvance(m, n_steps, consts[1], pos, vel, rot, omega, motor_sqrt, ptr(sq), ptr(factor),
+        kernels().simAdvance(m, n_steps, self._consts(n_steps)[1], pos, vel, rot, omega, motor_sqrt, ptr(sq), ptr(factor),
                              thrust_n, st.steps)
         st.steps += n_steps
 
@@ -250,8 +242,6 @@ def rotation_to_quat_xyzw(rot: np.ndarray) -> np.ndarray:
     |x| = sqrt(1 + m00 - m11 - m22) / 2 (y, z, w likewise from the diagonal), the signs of x, y, z
     from m21 - m12, m02 - m20, m10 - m01, normalised (`native/dynamics.c: rotToQuat`).
     """
-    from learn_hil.native import contiguous, kernels, ptr
-
     lead = np.shape(rot)[:-2]
     flat = contiguous(np.reshape(rot, (-1, 9)))
     out = np.empty((flat.shape[0], 4))

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from learn_hil.errors import SimulationError
+from learn_hil.native import contiguous, kernels, ptr
 from learn_hil.onboard import layout
 from learn_hil.onboard.neighbors import NeighborTable
 
@@ -61,19 +62,17 @@ class Radio:
                                              np.zeros((n_worlds * n_drones, 3)),
                                              ablate=True)[0].reshape(n_worlds, n_drones, -1)
         self.count = np.zeros((n_worlds, n_drones), dtype=np.int64)
-        self._out_ptrs = (self.obs.__array_interface__["data"][0], self.count.__array_interface__["data"][0])
+        self._out_ptrs = (ptr(self.obs), ptr(self.count))
         self.sent_total = 0
         self.delivered_total = 0
         self._next_send_min = float(self.next_send_s.min())
         self._next_min = np.zeros(1)
-        self._next_send_ptr = self.next_send_s.__array_interface__["data"][0]  # (kept: updated in place)
-        self._next_min_ptr = self._next_min.__array_interface__["data"][0]
+        self._next_send_ptr = ptr(self.next_send_s)  # (kept: updated in place)
+        self._next_min_ptr = ptr(self._next_min)
         self._oldest_heard_s = np.inf  # <= every valid entry's heard time (entries only get newer)
 
     def update(self, now_s: float, est_pos: np.ndarray, est_vel: np.ndarray) -> np.ndarray:
         """One control step at `now_s` with the drones' estimates (W, N, 3); returns new (W, N)."""
-        from learn_hil.native import contiguous, kernels, ptr
-
         eps = 1e-9
         k = kernels()
         if self._next_send_min <= now_s + eps:
@@ -99,7 +98,7 @@ class Radio:
             else:  # every receiver of a world hears the same packets (native/radio.c: radioDeliver)
                 got = np.zeros(self.w * self.n, dtype=np.bool_)
                 draws = self.rng.random((self.w, self.n, self.n)) if loss > 0 else None
-                p_pos, p_vel, p_heard, p_valid, _ = self.table.pointers()
+                p_pos, p_vel, p_heard, p_valid = self.table.pointers()
                 self.delivered_total += k.radioDeliver(
                     self.w, self.n, ptr(sent), loss, ptr(draws), ptr(contiguous(pos)), ptr(contiguous(vel)), now_s,
                     p_pos, p_vel, p_heard, p_valid, ptr(got))

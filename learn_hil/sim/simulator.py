@@ -208,15 +208,14 @@ class Simulator:
 
     def cast_tof(self, idx: np.ndarray) -> None:
         """Fresh ToF frames (int16 mm, noise on when enabled) into the rows `idx` (flat drone
-        indices) of `tof_mm` (`tof.cast_rays_in_worlds` + `tof.quantize_mm`, in one compiled pass)."""
-        from learn_hil.native import kernels, ptr
-
+        indices) of `tof_mm`: `tof.cast_rays_in_worlds` + noise + `tof.quantize_mm` in one compiled pass."""
         idx = np.ascontiguousarray(idx, dtype=np.int64)
         noise = self._tof_noise.take(len(idx)) if self.noise else None
         pos, _, rot, _, _, _ = self.state.pointers()
-        kernels().simTofFrames(len(idx), ptr(idx), self.n_drones, self._tof_xy.shape[1], pos, rot, ptr(self._tof_xy),
-                               ptr(self._tof_r2), ptr(self._half_room), ptr(tof_mod.RAY_COS_SIN), len(tof_mod.RAY_COS_SIN),
-                               layout.TOF_MAX_RANGE_M, ptr(noise), ptr(self.tof_mm))
+        native.kernels().simTofFrames(
+            len(idx), native.ptr(idx), self.n_drones, self._tof_xy.shape[1], pos, rot, native.ptr(self._tof_xy),
+            native.ptr(self._tof_r2), native.ptr(self._half_room), native.ptr(tof_mod.RAY_COS_SIN),
+            len(tof_mod.RAY_COS_SIN), layout.TOF_MAX_RANGE_M, native.ptr(noise), native.ptr(self.tof_mm))
 
     # --- what the drones see ---------------------------------------------------------------
     def estimate(self) -> np.ndarray:

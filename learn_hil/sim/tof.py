@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from learn_hil.native import contiguous, kernels, ptr
 from learn_hil.onboard import layout
 
 RAY_YAW_BODY_RAD = layout.tof_ray_yaw_body_rad()  # (32,)
@@ -45,8 +46,6 @@ def cast_rays_in_worlds(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, world: 
     t = d.e - sqrt((d.e)^2 - |e|^2 + r^2) when the centre is ahead (d.e > 0) and the root is
     real. One compiled loop over drones, cylinders in reach and rays (`native/tof.c: simCastRays`).
     """
-    from learn_hil.native import contiguous, kernels, ptr
-
     b = len(origin_xy)
     out = np.empty((b, RAY_YAW_BODY_RAD.shape[0]))
     xy = contiguous(obstacle_xy)
@@ -57,9 +56,9 @@ def cast_rays_in_worlds(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, world: 
 
 
 def quantize_mm(range_m: np.ndarray, max_range_m: float = layout.TOF_MAX_RANGE_M) -> np.ndarray:
-    """Ranges in metres -> int16 millimetres as the sensor reports them, clipped to [0, max]."""
-    mm = np.maximum(range_m, 0.0)
-    np.minimum(mm, max_range_m, out=mm)
-    mm *= 1000.0
-    return np.rint(mm, out=mm).astype(np.int16)
-
+    """Ranges in metres -> int16 millimetres as the sensor reports them, clipped to [0, max], rounded
+    to nearest (ties to even); `native/tof.c: tofQuantize`, which the simulator's frames use too."""
+    r = contiguous(np.asarray(range_m, dtype=float))
+    out = np.empty(r.shape, dtype=np.int16)
+    kernels().tofQuantize(r.size, ptr(r), float(max_range_m), ptr(out))
+    return out

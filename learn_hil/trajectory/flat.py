@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from learn_hil.native import kernels, ptr
+
 GRAVITY_MPS2 = 9.81
 
 
@@ -23,8 +25,6 @@ def flat_outputs(acc_mps2: np.ndarray, jerk_mps3: np.ndarray, yaw_rad: np.ndarra
     Returns R (..., 3, 3) with columns x_b, y_b, z_b, and omega_body (..., 3) in rad/s.
     |a + g e_z| is floored at 1e-6 (free fall stays finite), |z_b x x_c| at 1e-9, x_b . x_c at 1e-9.
     """
-    from learn_hil.native import kernels, ptr
-
     acc, jerk, yaw, yaw_rate = np.broadcast_arrays(
         np.asarray(acc_mps2, dtype=float), np.asarray(jerk_mps3, dtype=float),
         np.asarray(yaw_rad, dtype=float)[..., None], np.asarray(yaw_rate_radps, dtype=float)[..., None])
@@ -45,8 +45,6 @@ def goal_from_derivatives(derivs: np.ndarray) -> np.ndarray:
     derivs: (..., 4, 4) indexed [derivative, axis]. Returns (..., 13): p, v, a, omega_body, yaw
     (`native/trajectory.c: flatGoal`, the body rates of `flat_outputs`).
     """
-    from learn_hil.native import kernels, ptr
-
     d = np.asarray(derivs, dtype=float)
     lead = d.shape[:-2]
     flat = np.ascontiguousarray(d.reshape(-1, 16))

@@ -12,6 +12,7 @@ from math import factorial
 import numpy as np
 
 from learn_hil.errors import TrajectoryError
+from learn_hil.native import kernels, ptr
 from learn_hil.trajectory.flat import GRAVITY_MPS2, flat_outputs, goal_from_derivatives
 
 N_COEFFS = 8
@@ -181,8 +182,6 @@ class TrajectoryBatch:
         t_s (C,): every trajectory at each time -> (C, n_traj, 13 | 16). Times are clipped to
         [0, total]; one compiled pass (`native/trajectory.c: trajEvaluate`).
         """
-        from learn_hil.native import kernels, ptr
-
         m, p = self.starts_s.shape
         t = np.ascontiguousarray(t_s, dtype=float)
         if shared_times:
