@@ -129,3 +129,31 @@ def test_tof_view_expert_flies_the_straight_line_benchmark():
     res = run_closed_loop(missions, SBCController(SBCConfig(tof_view_only=True)), seed=100000,
                           with_traversability=False)
     assert res.metrics["quad_success"] >= 0.8 and res.metrics["qq_collision"] == 0.0
+
+
+def test_capped_tracking_error_limits_the_pull_but_keeps_its_direction():
+    from learn_hil.control.tracking import KD_VEL_PER_S, KP_POS_PER_S2, tracking_acceleration
+
+    pos = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    vel = np.zeros((2, 3))
+    goal = np.zeros((2, 13))
+    goal[0, 0:3] = [3.0, 4.0, 1.0]  # 5 m ahead: capped to 0.6 m along the same direction
+    goal[1, 0:3] = [0.3, 0.0, 1.0]  # within the cap: unchanged
+    goal[:, 3:6] = [0.5, 0.0, 0.0]  # the velocity term is not capped
+    a = tracking_acceleration(pos, vel, goal, max_error_m=0.6)
+    np.testing.assert_allclose(a[0], KP_POS_PER_S2 * 0.6 * np.array([0.6, 0.8, 0.0]) + [KD_VEL_PER_S * 0.5, 0, 0])
+    np.testing.assert_allclose(a[1], tracking_acceleration(pos, vel, goal)[1])
+    assert np.linalg.norm(tracking_acceleration(pos, vel, goal)[0]) > np.linalg.norm(a[0]) + 10.0
+
+
+def test_sbc_config_cap_reaches_the_expert_acceleration():
+    from learn_hil.control.sbc_controller import SBCController
+    from learn_hil.sim.simulator import Simulator
+    from learn_hil.sim.world import make_scenario
+
+    sim = Simulator(make_scenario("gap", 1, seed=0), seed=0)
+    sim.goal = sim.goal.copy()
+    sim.goal[..., 0:3] = sim.pos + np.array([0.0, 0.0, 3.0])  # far above: the room's ceiling is 3 m
+    free = SBCController(SBCConfig()).safe_acceleration(sim)
+    capped = SBCController(SBCConfig(max_tracking_error_m=0.2)).safe_acceleration(sim)
+    assert capped[0, 0, 2] < 0.2 * 4.5 + 1e-6 < free[0, 0, 2]

@@ -153,6 +153,11 @@ def test_encounter_weights():
     d = DaggerConfig(proximity_weight=3.0, proximity_tof_m=0.4, proximity_neighbor_m=0.4)
     assert sample_weights(obs, d).tolist() == [1.0, 4.0, 4.0]
     assert sample_weights(obs, DaggerConfig()) is None
+    # the contact tier adds on top, only for the closer obstacle (0.3 < 0.35) / neighbor (0.22 > 0.15)
+    d = DaggerConfig(proximity_weight=3.0, proximity_tof_m=0.4, proximity_neighbor_m=0.4, contact_weight=10.0,
+                     contact_tof_m=0.35, contact_neighbor_m=0.15)
+    assert sample_weights(obs, d).tolist() == [1.0, 14.0, 4.0]
+    assert sample_weights(obs, DaggerConfig(contact_weight=2.0, contact_tof_m=0.35)).tolist() == [1.0, 3.0, 1.0]
     import torch
 
     raw = torch.tensor([[1.0, 0, 0, 0], [0.0, 0, 0, 0]])

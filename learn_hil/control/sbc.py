@@ -75,6 +75,10 @@ class SBCConfig:
     # (the cylinder's angular extent overlaps a sensor's 45 deg field of view, surface within the
     # 2 m range), so the expert reacts to what the student's observation contains
     tof_view_only: bool = False
+    # tracking pull (training): the position error of the tracking PD is capped at this norm, so a
+    # drone held back behind an obstacle is not pulled into it ever harder as its reference runs
+    # on (None: uncapped, the reference behaviour)
+    max_tracking_error_m: float | None = None
 
     @property
     def wall_distance_m(self) -> float:

@@ -100,7 +100,8 @@ class SBCController:
         if self.filter is None or self.filter.n_drones != sim.pos.shape[0] * sim.pos.shape[1]:
             self.reset(sim)
         w, n = sim.pos.shape[:2]
-        a_des = tracking_acceleration(sim.pos, sim.vel, sim.goal, kp_per_s2=self.kp_per_s2, kd_per_s=self.kd_per_s)
+        a_des = tracking_acceleration(sim.pos, sim.vel, sim.goal, kp_per_s2=self.kp_per_s2, kd_per_s=self.kd_per_s,
+                                      max_error_m=self.config.max_tracking_error_m)
         nbr_pos, nbr_vel, nbr_mask = nearest_neighbors(sim.pos, sim.vel, self.config)
         obs_xy, obs_r, obs_mask = nearest_obstacles(sim.pos, *sim_obstacle_arrays(sim), self.config)
         if self.config.tof_view_only:

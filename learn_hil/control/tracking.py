@@ -24,13 +24,19 @@ def tracking_acceleration(
     *,
     kp_per_s2: float = KP_POS_PER_S2,
     kd_per_s: float = KD_VEL_PER_S,
+    max_error_m: float | None = None,
 ) -> np.ndarray:
     """Desired world acceleration (..., 3) without gravity.
 
-    pos_m, vel_mps (..., 3) world; goal (..., 13) per `layout.GOAL_DIM` (p, v, a, omega, yaw).
+    pos_m, vel_mps (..., 3) world; goal (..., 13) per `layout.GOAL_DIM` (p, v, a, omega, yaw);
+    max_error_m: the position error is scaled down to this norm when longer (None: not capped).
     """
     goal = np.asarray(goal, dtype=float)
-    return goal[..., 6:9] + kp_per_s2 * (goal[..., 0:3] - pos_m) + kd_per_s * (goal[..., 3:6] - vel_mps)
+    error = goal[..., 0:3] - pos_m
+    if max_error_m is not None:
+        norm = np.linalg.norm(error, axis=-1, keepdims=True)
+        error = error * np.minimum(1.0, max_error_m / np.maximum(norm, 1e-12))
+    return goal[..., 6:9] + kp_per_s2 * error + kd_per_s * (goal[..., 3:6] - vel_mps)
 
 
 def goal_to_thrusts(

@@ -9,7 +9,8 @@ naming the file and the dotted key::
     hidden: 32
     dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
-             proximity_weight, proximity_tof_m, proximity_neighbor_m, reservoir_samples}
+             proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
+             contact_neighbor_m, reservoir_samples}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
@@ -61,6 +62,12 @@ class DaggerConfig:
     proximity_weight: float = 0.0
     proximity_tof_m: float = 0.8
     proximity_neighbor_m: float = 0.5
+    # a second, closer tier: + contact_weight where the ToF min range < contact_tof_m or the nearest
+    # neighbor is closer than contact_neighbor_m (the last centimetres, where the expert's barrier
+    # pushes hardest and the states are rarest; 0: off)
+    contact_weight: float = 0.0
+    contact_tof_m: float = 0.12
+    contact_neighbor_m: float = 0.15
     # samples evicted from the recent window (max_samples) survive in a uniform reservoir of this size
     reservoir_samples: int = 0
     # loss weight of the roll and pitch modes of the rotor error (the tilt that moves the drone
@@ -246,6 +253,8 @@ def _validate(cfg: TrainConfig, err) -> None:
     if d.proximity_weight < 0 or d.reservoir_samples < 0:
         raise err("dagger.proximity_weight", f"proximity_weight and reservoir_samples must be >= 0, got "
                   f"{d.proximity_weight} and {d.reservoir_samples}")
+    if d.contact_weight < 0:
+        raise err("dagger.contact_weight", f"must be >= 0, got {d.contact_weight}")
     if cfg.expert:
         import dataclasses as _dc
 

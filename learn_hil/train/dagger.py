@@ -12,7 +12,9 @@ bound is penalised. "mse" is the plain squared error on a.
 
 Encounter weighting (`dagger.proximity_weight` > 0): samples whose ToF minimum range is below
 `proximity_tof_m` or whose nearest neighbor is closer than `proximity_neighbor_m` weigh
-1 + proximity_weight in the loss (the rare states where imitation errors become collisions).
+1 + proximity_weight in the loss (the rare states where imitation errors become collisions);
+`contact_weight` adds a second, closer tier (`contact_tof_m`, `contact_neighbor_m`): the last
+centimetres, where the expert's barrier pushes hardest.
 
 Warm start (`init_checkpoint`): the actor starts from the checkpoint and its observation
 normalisation is kept frozen (re-fitting it would shift every input of the trained network).
@@ -75,10 +77,11 @@ def encounter_mask(obs: np.ndarray, tof_m: float, neighbor_m: float) -> np.ndarr
 
 def sample_weights(obs: np.ndarray, d) -> np.ndarray | None:
     """(M,) float32 loss weights of the config `d` (DaggerConfig), or None when unweighted."""
-    if d.proximity_weight <= 0:
+    if d.proximity_weight <= 0 and d.contact_weight <= 0:
         return None
     near = encounter_mask(obs, d.proximity_tof_m, d.proximity_neighbor_m)
-    return (1.0 + d.proximity_weight * near).astype(np.float32)
+    contact = encounter_mask(obs, d.contact_tof_m, d.contact_neighbor_m)
+    return (1.0 + d.proximity_weight * near + d.contact_weight * contact).astype(np.float32)
 
 
 def beta_schedule(iteration: int, beta0: float, decay: float, beta_min: float = 0.0) -> float:
