@@ -1,15 +1,15 @@
-# Continuation of the shipped policy (728f1700) with a capped tracking pull in the expert: the SBC's
+# Continuation of the previous default (728f1700, round3_728f1700.pt) with a capped tracking pull in the expert: the SBC's
 # tracking PD sees its position error capped at 0.6 m (SBCConfig.max_tracking_error_m), so a drone
 # held back behind an obstacle is not pulled ever harder into it while its reference runs on (the
 # labels in those lagging states become easier to fit), plus the perception-aware expert:
 #   learn-hil train learn_hil/policies/cap_train.yaml --out /work/train_cap_train
 # Result (2026-12-13, 14 iterations, 15 min on one core): fitted loss 0.0017-0.0021 (uncapped labels: ~0.0024);
-# best-scoring iteration 11 (cde79ab4) on 50 held-out Swap Goal trials: quad success 0.632 (shipped 728f1700: 0.598),
+# best-scoring iteration 11 (cde79ab4) on 50 held-out Swap Goal trials: quad success 0.632 (728f1700: 0.598),
 # the expert itself (20 trials) 0.95 vs 0.98 uncapped - not shipped.
 seed: 5
 device: cpu
 hidden: 32
-init_checkpoint: default.pt
+init_checkpoint: round3_728f1700.pt
 init_checkpoint_hash: 728f1700
 dagger:
   iterations: 14

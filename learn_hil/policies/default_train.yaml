@@ -1,13 +1,18 @@
-# The recipe of the shipped policy learn_hil/policies/default.pt (warm-started DAgger, third leg of
-# stage1_train.yaml -> round2_train.yaml -> this file; see default_eval.md):
-#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_run3
-# continues from round2_adb19b6a.pt (= the LAST iteration, dagger_015, of round2_train.yaml) at a lower
-# learning rate, more epochs and more swap-goal worlds; best.pt (= iteration 5, hash 728f1700) -> default.pt.
-seed: 2
+# The recipe of the shipped policy learn_hil/policies/default.pt (hash 7820f6bf): the fifth leg of the
+# warm-start chain stage1_train.yaml -> round2_train.yaml -> round3_train.yaml -> cap1_train.yaml -> this file
+# (see default_eval.md):
+#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_contact2
+# continues from cap1_662f8b4b.pt (iteration 9 of cap1_train.yaml) with the same expert (perception-aware,
+# tracking pull capped at 1.0 m: SBCConfig.max_tracking_error_m) and a contact tier of loss weight x11
+# (dagger.contact_weight) on the last centimetres (ToF < 0.12 m, neighbor < 0.15 m); iteration 9
+# (dagger_009.pt, hash 7820f6bf) -> default.pt. (best.pt, the in-run selection on 6 worlds per scenario
+# with a 0.05 m hover margin, picked iteration 13; iteration 9 had the best selection score, SL 0.96 /
+# SG 0.71, and hovers 0.06 m from its goal.)
+seed: 8
 device: cpu
 hidden: 32
-init_checkpoint: round2_adb19b6a.pt
-init_checkpoint_hash: adb19b6a
+init_checkpoint: cap1_662f8b4b.pt
+init_checkpoint_hash: 662f8b4b
 dagger:
   iterations: 14
   worlds: 16
@@ -15,20 +20,23 @@ dagger:
   batches_per_iteration: 2
   settle_s: 3.0
   sample_every: 3
-  beta0: 0.1
+  beta0: 0.3
   beta_decay: 0.7
   beta_min: 0.05
   mix_segment_steps: 50
-  epochs: 6
+  epochs: 4
   batch_size: 2048
-  lr: 0.0001
-  lr_final: 0.00003
+  lr: 0.0003
+  lr_final: 0.00005
   loss: mse-clip
   max_samples: 900000
   reservoir_samples: 200000
   proximity_weight: 2.0
   proximity_tof_m: 0.3
   proximity_neighbor_m: 0.4
+  contact_weight: 10.0
+  contact_tof_m: 0.12
+  contact_neighbor_m: 0.15
 scenarios:
   weights: {straight-line: 0.35, swap-goal: 0.55, hover: 0.1}
   speed_mean_mps: 0.5
@@ -48,8 +56,11 @@ evaluation:
   every: 1
   worlds: 6
   drones: 8
-  seed: 200000
+  seed: 400000
   scenarios: [straight-line, swap-goal]
-  hover_select_m: 0.05  # keep a hover margin: best.pt = iteration 5 (728f1700)
+  hover_select_m: 0.05  # best.pt = iteration 13; the shipped iteration 9 hovers 0.06 m from its goal
+expert:
+  tof_view_only: true  # the expert avoids only the obstacles the ToF sectors see now
+  max_tracking_error_m: 1.0
 ppo:
   enabled: false

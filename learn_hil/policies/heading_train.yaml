@@ -1,10 +1,10 @@
-# Candidate recipe: the shipped policy (728f1700) continued on every heading (random_heading), so
+# Candidate recipe: the previous default (728f1700, round3_728f1700.pt) continued on every heading (random_heading), so
 # that it can fly the multi-heading swap missions:
 #   learn-hil train learn_hil/policies/heading_train.yaml --out /work/train_heading
 seed: 3
 device: cpu
 hidden: 32
-init_checkpoint: default.pt
+init_checkpoint: round3_728f1700.pt
 init_checkpoint_hash: 728f1700
 dagger:
   iterations: 12

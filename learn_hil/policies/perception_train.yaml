@@ -1,4 +1,4 @@
-# Perception-aware continuation of the shipped policy (728f1700): the SBC expert keeps only the
+# Perception-aware continuation of the previous default (728f1700, round3_728f1700.pt): the SBC expert keeps only the
 # obstacles a ToF sector can see (SBCConfig.tof_view_only), so the labels depend only on what the
 # student observes:
 #   learn-hil train learn_hil/policies/perception_train.yaml --out /work/train_view
@@ -7,7 +7,7 @@
 seed: 4
 device: cpu
 hidden: 32
-init_checkpoint: default.pt
+init_checkpoint: round3_728f1700.pt
 init_checkpoint_hash: 728f1700
 dagger:
   iterations: 20

@@ -6,7 +6,7 @@
 seed: 6
 device: cpu
 hidden: 32
-init_checkpoint: default.pt
+init_checkpoint: round3_728f1700.pt
 init_checkpoint_hash: 728f1700
 dagger:
   iterations: 1

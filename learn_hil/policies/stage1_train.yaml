@@ -1,6 +1,6 @@
 # The recipe of learn_hil/policies/stage1_b9b9afd4.pt (the first shipped default, DAgger from scratch):
 #   learn-hil train learn_hil/policies/stage1_train.yaml --out /work/train_run
-# best held-out checkpoint = iteration 8 (hash b9b9afd4); default_train.yaml warm-starts from it.
+# best held-out checkpoint = iteration 8 (hash b9b9afd4); round2_train.yaml warm-starts from it.
 seed: 0
 device: cpu
 hidden: 32

@@ -1,4 +1,4 @@
-# Candidate: the shipped policy (728f1700) continued with the roll/pitch modes of the rotor error
+# Candidate: the previous default (728f1700, round3_728f1700.pt) continued with the roll/pitch modes of the rotor error
 # weighted x4 (dagger.tilt_weight) on the perception-aware expert (SBCConfig.tof_view_only):
 #   learn-hil train learn_hil/policies/tilt_train.yaml --out /work/train_tilt
 # Result (2026-12-13): best.pt = iteration 12; 50 held-out trials: Swap Goal 0.603 / 0.120, Straight Line
@@ -6,7 +6,7 @@
 seed: 7
 device: cpu
 hidden: 32
-init_checkpoint: default.pt
+init_checkpoint: round3_728f1700.pt
 init_checkpoint_hash: 728f1700
 dagger:
   iterations: 16
