@@ -157,3 +157,15 @@ def test_sbc_config_cap_reaches_the_expert_acceleration():
     free = SBCController(SBCConfig()).safe_acceleration(sim)
     capped = SBCController(SBCConfig(max_tracking_error_m=0.2)).safe_acceleration(sim)
     assert capped[0, 0, 2] < 0.2 * 4.5 + 1e-6 < free[0, 0, 2]
+
+
+def test_single_drone_sbc_honours_the_same_tracking_cap():
+    """The virtual fleet's per-drone SBC and the batched one read the cap from the same SBCConfig."""
+    from learn_hil.control.sbc_controller import SingleDroneSBC
+
+    goal = np.zeros(13)
+    goal[0:3] = [0.0, 0.0, 2.5]  # 1.5 m straight above, no obstacles, walls far
+    pos, vel = np.array([0.0, 0.0, 1.0]), np.zeros(3)
+    free = SingleDroneSBC((8.0, 8.0, 3.0)).safe_acceleration(pos, vel, goal)
+    capped = SingleDroneSBC((8.0, 8.0, 3.0), config=SBCConfig(max_tracking_error_m=0.2)).safe_acceleration(pos, vel, goal)
+    assert capped[2] < 0.2 * 4.5 + 1e-6 < free[2]

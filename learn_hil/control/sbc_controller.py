@@ -191,7 +191,8 @@ class SingleDroneSBC:
         cfg = self.config
         pos = np.asarray(pos_m, dtype=float).reshape(1, 3)
         vel = np.asarray(vel_mps, dtype=float).reshape(1, 3)
-        a_des = tracking_acceleration(pos, vel, np.asarray(goal, float).reshape(1, -1), kp_per_s2=self.kp_per_s2, kd_per_s=self.kd_per_s)
+        a_des = tracking_acceleration(pos, vel, np.asarray(goal, float).reshape(1, -1), kp_per_s2=self.kp_per_s2,
+                                      kd_per_s=self.kd_per_s, max_error_m=cfg.max_tracking_error_m)
         k = cfg.neighbor_k
         nbr_pos = np.full((1, k, 3), 1e3)
         nbr_vel = np.zeros((1, k, 3))

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from learn_hil.onboard import layout
+from learn_hil.sim.params import MIXER
 from learn_hil.train.config import TrainConfig
 from learn_hil.train.rollout import collect_dagger, sample_batch
 
@@ -39,9 +40,8 @@ SATURATION = 1.0 - 1e-6
 
 
 # Rotor error -> its collective, roll, pitch and yaw modes (orthonormal: the sign patterns of the
-# X mixer's rows, sim.params.mixer_matrix, over 2), so tilt_weight 1 is the plain per-rotor loss.
-ROTOR_MODES = 0.5 * np.array([[1.0, 1.0, 1.0, 1.0], [-1.0, -1.0, 1.0, 1.0], [-1.0, 1.0, 1.0, -1.0],
-                              [-1.0, 1.0, -1.0, 1.0]])
+# X mixer's rows over 2), so tilt_weight 1 is the plain per-rotor loss.
+ROTOR_MODES = 0.5 * np.sign(MIXER)
 
 
 def imitation_loss(raw, target, kind: str = "mse-clip", weight=None, tilt_weight: float = 1.0):
@@ -67,20 +67,26 @@ def imitation_loss(raw, target, kind: str = "mse-clip", weight=None, tilt_weight
     return torch.sum(per_sample * weight) / torch.clamp(torch.sum(weight), min=1e-12)
 
 
-def encounter_mask(obs: np.ndarray, tof_m: float, neighbor_m: float) -> np.ndarray:
-    """(M,) bool: raw observations (M, 62) near an obstacle (ToF min < tof_m) or a neighbor (|dp| < neighbor_m)."""
-    tof_min = obs[:, layout.TOF_SLICE].min(axis=1)
-    nbr = obs[:, layout.NEIGHBOR_SLICE]
-    dp = nbr[:, 0:3]  # nearest neighbor first
-    return (tof_min < tof_m) | (np.linalg.norm(dp, axis=1) < neighbor_m)
+def nearest_ranges(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Raw observations (M, 62) -> (ToF minimum range (M,), nearest neighbor distance |dp| (M,))."""
+    dp = obs[:, layout.NEIGHBOR_SLICE][:, 0:3]  # nearest neighbor first
+    return obs[:, layout.TOF_SLICE].min(axis=1), np.linalg.norm(dp, axis=1)
+
+
+def encounter_mask(obs: np.ndarray, tof_m: float, neighbor_m: float, ranges=None) -> np.ndarray:
+    """(M,) bool: raw observations (M, 62) near an obstacle (ToF min < tof_m) or a neighbor (|dp| < neighbor_m);
+    `ranges`: `nearest_ranges(obs)` when already computed."""
+    tof_min, nbr_m = nearest_ranges(obs) if ranges is None else ranges
+    return (tof_min < tof_m) | (nbr_m < neighbor_m)
 
 
 def sample_weights(obs: np.ndarray, d) -> np.ndarray | None:
     """(M,) float32 loss weights of the config `d` (DaggerConfig), or None when unweighted."""
     if d.proximity_weight <= 0 and d.contact_weight <= 0:
         return None
-    near = encounter_mask(obs, d.proximity_tof_m, d.proximity_neighbor_m)
-    contact = encounter_mask(obs, d.contact_tof_m, d.contact_neighbor_m)
+    ranges = nearest_ranges(obs)
+    near = encounter_mask(obs, d.proximity_tof_m, d.proximity_neighbor_m, ranges)
+    contact = encounter_mask(obs, d.contact_tof_m, d.contact_neighbor_m, ranges)
     return (1.0 + d.proximity_weight * near + d.contact_weight * contact).astype(np.float32)
 
 
