@@ -151,7 +151,7 @@ def test_stale_tof_hover_hold_mode(core):
     core.set_tof_frame(0, np.full(32, 1500, np.int16))
     core.step(0, state, far_goal, 520)
     assert core.last_mode == wire.MODE_LEARN
-    assert core.observation(0)[0] == pytest.approx(-3.0)
+    assert core.observation(0)[0] == pytest.approx(-layout.GOAL_POS_ERROR_CLIP_M)  # 3 m back, seen capped at 1 m
     assert core.tof_age_ms(0, 530) == 10
 
 

@@ -36,17 +36,31 @@ TOF = np.linspace(-0.5, 3.0, 32).astype(np.float32)
 
 
 def test_layout_and_goal_relative_parts():
-    state = make_state(p=(1, 2, 3), v=(0.5, -0.5, 0.1), w=(0.1, 0.2, 0.3))
+    state = make_state(p=(1, 2, 1.5), v=(0.5, -0.5, 0.1), w=(0.1, 0.2, 0.3))
     goal = make_goal(p=(0.5, 2.5, 1), v=(0.5, 0.5, 0), a=(9, 9, 9), w=(0.1, 0.0, -0.3))
     obs = build_observation(state, goal, NBR, TOF)
     assert obs.shape == (62,) and obs.dtype == np.float32
-    np.testing.assert_allclose(obs[0:3], [0.5, -0.5, 2.0], atol=1e-6)
+    np.testing.assert_allclose(obs[0:3], [0.5, -0.5, 0.5], atol=1e-6)  # norm 0.87 m: under the cap
     np.testing.assert_allclose(obs[3:6], [0.0, -1.0, 0.1], atol=1e-6)
     np.testing.assert_allclose(obs[6:15], np.zeros(9), atol=1e-7)  # identity vs yaw 0
     np.testing.assert_allclose(obs[15:18], [0.0, 0.2, 0.6], atol=1e-6)
     np.testing.assert_array_equal(obs[layout.NEIGHBOR_SLICE], NBR)  # passed through
     np.testing.assert_allclose(obs[layout.TOF_SLICE], np.clip(TOF, 0, 2.0))
     assert obs[layout.TOF_SLICE].min() == 0.0 and obs[layout.TOF_SLICE].max() == 2.0
+
+
+@pytest.mark.parametrize("dp", [(3.0, -4.0, 0.0), (0.0, 0.0, -1.5), (1.0, 1.0, 1.0)])
+def test_long_position_error_is_capped_with_its_direction_kept(dp):
+    goal = make_goal(p=(0.2, -0.1, 1.0))
+    state = make_state(p=np.add(goal[:3], dp))
+    obs = build_observation(state, goal, NBR, TOF)
+    dp = np.asarray(dp)
+    assert np.linalg.norm(obs[0:3]) == pytest.approx(layout.GOAL_POS_ERROR_CLIP_M, rel=1e-6)
+    np.testing.assert_allclose(obs[0:3], dp / np.linalg.norm(dp) * layout.GOAL_POS_ERROR_CLIP_M, atol=1e-6)
+    # just under the cap: unchanged
+    short = dp / np.linalg.norm(dp) * 0.99 * layout.GOAL_POS_ERROR_CLIP_M
+    obs = build_observation(make_state(p=np.add(goal[:3], short)), goal, NBR, TOF)
+    np.testing.assert_allclose(obs[0:3], short, atol=1e-6)
 
 
 def test_identity_attitude_against_goal_yaw_of_90_degrees():

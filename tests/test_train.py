@@ -36,6 +36,7 @@ def test_bad_key_names_file_and_key(tmp_path):
     ({"scenarios": {"weights": {"loop-the-loop": 1.0}}}, "scenarios.weights.loop-the-loop"),
     ({"randomization": {"mass_scale": [1.2, 0.8]}}, "randomization.mass_scale"),
     ({"device": "tpu"}, "device"),
+    ({"dagger": {"iterations": 4, "average_from": 4}}, "dagger.average_from"),
     ([1, 2], "top level"),
 ])
 def test_bad_values_are_named(data, key):
@@ -232,3 +233,40 @@ def test_tilt_weight_weighs_the_roll_and_pitch_modes_of_the_rotor_error():
         float(torch.mean(rnd ** 2)))
     with pytest.raises(TrainConfigError, match="dagger.tilt_weight"):
         config_from_dict({"dagger": {"tilt_weight": 0.0}}, "t.yaml")
+
+
+def test_warm_run_averages_its_late_iterations(tmp_path):
+    """dagger.average_from: out/average.pt holds the mean weights of the named iterations' checkpoints."""
+    import torch
+
+    from learn_hil.policy.checkpoint import fresh_actor, load_checkpoint, policy_hash, save_checkpoint
+    from learn_hil.train.trainer import train
+
+    init = fresh_actor(seed=6)
+    init.set_normalization(np.zeros(62, np.float32), np.full(62, 0.9, np.float32))
+    save_checkpoint(tmp_path / "init.pt", init)
+    cfg_path = tmp_path / "avg.yaml"
+    cfg_path.write_text("seed: 2\ninit_checkpoint: init.pt\n"
+                        "dagger: {iterations: 3, worlds: 1, drones: 3, sample_every: 2, epochs: 1, batch_size: 128,\n"
+                        "         beta0: 0.5, average_from: 1}\n"
+                        "scenarios: {weights: {straight-line: 1.0}}\n")
+    summary = train(load_config(cfg_path), tmp_path / "run", max_steps=30, evaluate=False)
+    avg, meta = load_checkpoint(tmp_path / "run" / "average.pt")
+    assert meta["averaged_iterations"] == [1, 2] and meta["init_checkpoint"] == "init.pt"
+    assert summary["average"]["hash"] == meta["hash"] == policy_hash(avg)
+    one, two = (load_checkpoint(tmp_path / "run" / f"dagger_00{i}.pt")[0] for i in (1, 2))
+    assert policy_hash(one) != policy_hash(two) != meta["hash"]
+    for name, value in avg.state_dict().items():
+        torch.testing.assert_close(value, (one.state_dict()[name] + two.state_dict()[name]) / 2)
+
+
+def test_averaging_refuses_checkpoints_of_different_normalisation(tmp_path):
+    from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
+    from learn_hil.train.averaging import average_actor
+
+    a, b = fresh_actor(seed=1), fresh_actor(seed=2)
+    b.set_normalization(np.ones(62, np.float32), np.ones(62, np.float32))
+    save_checkpoint(tmp_path / "a.pt", a)
+    save_checkpoint(tmp_path / "b.pt", b)
+    with pytest.raises(LearnHilError, match="normalisation"):
+        average_actor([tmp_path / "a.pt", tmp_path / "b.pt"])

@@ -351,12 +351,20 @@ static void buildNeighborObs(learn_ctx_t *ctx, const float p_self[3], const floa
   }
 }
 
-/* self (18): p - p_goal, v - v_goal, (R - Rz(yaw_goal)) row-major, omega - omega_goal. */
+/* self (18): p - p_goal (norm capped at LEARN_GOAL_POS_ERROR_CLIP_M, direction kept), v - v_goal,
+ * (R - Rz(yaw_goal)) row-major, omega - omega_goal. */
 static void buildSelfObs(const float s[LEARN_STATE_DIM], const float g[LEARN_GOAL_DIM], float out[LEARN_SELF_DIM]) {
   for (int i = 0; i < 3; i++) {
     out[i] = s[i] - g[i];
     out[3 + i] = s[3 + i] - g[3 + i];
     out[15 + i] = s[10 + i] - g[9 + i];
+  }
+  const float dn = sqrtf(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
+  if (dn > LEARN_GOAL_POS_ERROR_CLIP_M) {
+    const float scale = LEARN_GOAL_POS_ERROR_CLIP_M / dn;
+    out[0] *= scale;
+    out[1] *= scale;
+    out[2] *= scale;
   }
   float qx = s[6], qy = s[7], qz = s[8], qw = s[9];
   const float n = sqrtf(qx * qx + qy * qy + qz * qz + qw * qw);

@@ -32,6 +32,7 @@
 #define LEARN_ATTENTION_DIM 9  /* 3 x 3 row-major (query, key) */
 
 /* --- neighbors --- */
+#define LEARN_GOAL_POS_ERROR_CLIP_M 1.0f /* |p - p_goal| seen by the policy is capped here */
 #define LEARN_NEIGHBOR_POS_CLIP_M 8.0f
 #define LEARN_NEIGHBOR_VEL_CLIP_MPS 4.0f
 #define LEARN_NEIGHBOR_PLACEHOLDER_DP_X_M 5.0f

@@ -54,7 +54,11 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         bar.close()
         if json:
             print_json({"out": str(out), "best": summary["best"], "train_s": summary["train_s"],
-                        "dagger": summary["dagger"], "ppo": summary.get("ppo")})
+                        "dagger": summary["dagger"], "ppo": summary.get("ppo"), "average": summary.get("average")})
         else:
             print(f"done in {summary['train_s']:.0f} s; best {summary['best'].get('iteration')} "
                   f"-> {summary['best'].get('path')} (score {summary['best'].get('score')})")
+            if "average" in summary:
+                avg = summary["average"]
+                print(f"average of iterations {avg['iterations'][0]}-{avg['iterations'][-1]} -> {avg['path']} "
+                      f"(hash {avg['hash']}, score {avg.get('eval_score')})")

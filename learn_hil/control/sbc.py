@@ -57,6 +57,9 @@ class SBCConfig:
     sensing_range_m: float = 2.0  # neighbors and obstacles further than this are ignored
     max_obstacles: int = 8  # rows reserved for obstacles (nearest first)
     wall_margin_m: float | None = None  # None: D_s / 2
+    # distance kept from an obstacle's surface (None: D_s / 2, the reference). The collision check fires at
+    # the arm length (0.046 m), so the reference keeps only 4 mm in hand; a student imitating it needs more
+    obstacle_margin_m: float | None = None
     min_gap_m: float = 1e-4  # d - D is floored here inside the square root's derivative
     # infeasible QP: solve again with the neighbor rows dropped (obstacles, walls, box stay hard);
     # False: the reference behaviour (last safe acceleration at once)
@@ -83,6 +86,10 @@ class SBCConfig:
     @property
     def wall_distance_m(self) -> float:
         return self.safety_distance_m / 2.0 if self.wall_margin_m is None else self.wall_margin_m
+
+    @property
+    def obstacle_distance_m(self) -> float:
+        return self.safety_distance_m / 2.0 if self.obstacle_margin_m is None else self.obstacle_margin_m
 
     @property
     def n_rows(self) -> int:
@@ -145,7 +152,7 @@ def obstacle_rows(
     normal, dist = _unit(delta)
     dv = np.zeros_like(delta)
     dv[..., :2] = vel_mps[:, None, :2]
-    safe = config.safety_distance_m / 2.0 + obs_radius_m
+    safe = config.obstacle_distance_m + obs_radius_m
     g, b, h = barrier_rows(normal, dist, safe, config.alpha_max_mps2, 1.0, dv, 1.0 / np.maximum(dist, 1e-9), config)
     active = obs_mask & (dist - obs_radius_m <= config.sensing_range_m)
     return g, b, h, active

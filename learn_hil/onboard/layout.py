@@ -23,7 +23,8 @@ status is not valid (5 or 9) reads TOF_MAX_RANGE_M.
 
 Observation (62 float32 values, in this order)
 ----------------------------------------------
-self (18):      p - p_goal (3, world), v - v_goal (3, world),
+self (18):      p - p_goal (3, world; scaled down to norm GOAL_POS_ERROR_CLIP_M when longer,
+                direction kept), v - v_goal (3, world),
                 (R - R_goal) flattened row-major (9), omega - omega_goal (3, body).
                 R_goal = Rz(yaw_goal).
 neighbors (12): for the K = 2 nearest neighbors heard (nearest first, by |dp|):
@@ -68,6 +69,13 @@ STATE_DIM = 13  # p(3) v(3) quat xyzw(4) omega(3)
 ACTION_DIM = 4
 ATTENTION_TOKENS = 3  # self, neighbor, obstacle
 ATTENTION_DIM = ATTENTION_TOKENS * ATTENTION_TOKENS  # 3x3 softmax, row-major (query, key)
+
+# --- self ------------------------------------------------------------------------------------
+# The position error the policy sees is capped at this norm, the SBC expert's tracking-pull cap
+# (SBCConfig.max_tracking_error_m of the shipped recipe): beyond it the expert's action depends only on
+# the direction, and a drone held back while the naive reference runs on would otherwise see errors of
+# several metres that it rarely meets in training.
+GOAL_POS_ERROR_CLIP_M = 1.0
 
 # --- neighbors -------------------------------------------------------------------------------
 NEIGHBOR_POS_CLIP_M = 8.0

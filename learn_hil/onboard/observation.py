@@ -6,7 +6,8 @@ All arithmetic is float32: inputs are cast to float32 first, then:
 
 Self part (18), from state13 = [p(3), v(3), q xyzw(4), omega(3)] and
 goal13 = [p(3), v(3), a(3), omega(3), yaw(1)] (see `learn_hil.onboard.layout`):
-    obs[0:3]   = p - p_goal
+    d          = p - p_goal;  n_d = sqrt(d0*d0 + d1*d1 + d2*d2)   (summed left to right)
+    obs[0:3]   = d * (C / n_d) if n_d > C else d          C = GOAL_POS_ERROR_CLIP_M (1.0 m)
     obs[3:6]   = v - v_goal
     n          = sqrt(qx*qx + qy*qy + qz*qz + qw*qw)      (summed left to right)
     if n < 1e-6: q = (0, 0, 0, 1)  else: q = q / n        (each component divided by n)
@@ -136,6 +137,15 @@ def quat_to_rotation(q, ops: Any = _NumpyOps) -> Any:
     return flat.reshape(*flat.shape[:-1], 3, 3)
 
 
+def _clip_norm(d, max_norm: float, ops) -> Any:
+    """d (..., 3) scaled down to norm `max_norm` where it is longer (direction kept), float32."""
+    n = ops.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2])
+    one = ops.const(1.0, n)
+    over = n > max_norm
+    scale = ops.where(over, ops.const(max_norm, n) / ops.where(over, n, one), one)
+    return d * scale[..., None]
+
+
 def _build(state13, goal13, neighbor_obs12, tof_m32, ops) -> Any:
     state = ops.f32(state13)
     goal = ops.f32(goal13)
@@ -146,7 +156,7 @@ def _build(state13, goal13, neighbor_obs12, tof_m32, ops) -> Any:
     _check_last_dim("neighbor_obs12", nbr, layout.NEIGHBOR_DIM)
     _check_last_dim("tof_m32", tof, layout.TOF_DIM)
     state, goal, nbr, tof = ops.broadcast(state, goal, nbr, tof)
-    dp = state[..., 0:3] - goal[..., 0:3]
+    dp = _clip_norm(state[..., 0:3] - goal[..., 0:3], layout.GOAL_POS_ERROR_CLIP_M, ops)
     dv = state[..., 3:6] - goal[..., 3:6]
     rot = quat_to_rotation(state[..., 6:10], ops)
     r = rot.reshape(*rot.shape[:-2], 9)

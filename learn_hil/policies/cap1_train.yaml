@@ -6,7 +6,7 @@
 # Result (2026-12-13, 14 iterations, 15 min on one core): best.pt = iteration 9 (662f8b4b) on 50 held-out trials:
 # Swap Goal 0.645 (728f1700: 0.598), Straight Line 0.915 (728f1700: 0.943); iteration 13: Swap Goal 0.608. The expert
 # itself (20 trials): Swap Goal 0.969, Straight Line 0.994. Iteration 9 is committed as cap1_662f8b4b.pt: the
-# fourth leg of the shipped chain (default_train.yaml continues from it).
+# fourth leg of the shipped chain (contact_cap1_train.yaml continues from it).
 seed: 6
 device: cpu
 hidden: 32

@@ -4,7 +4,7 @@
 # on average than the expert (it creeps sideways into obstacles its side sensors see):
 #   learn-hil train learn_hil/policies/contact_train.yaml --out /work/train_contact
 # Result (2026-12-13, 14 iterations, 14 min on one core): iteration 11 (best selection score) on 50 held-out
-# Swap Goal trials 0.585 (728f1700: 0.598). The same tier warm from cap1_662f8b4b.pt is default_train.yaml (shipped).
+# Swap Goal trials 0.585 (728f1700: 0.598). The same tier warm from cap1_662f8b4b.pt is contact_cap1_train.yaml (shipped 2026-12-13 as 7820f6bf).
 seed: 7
 device: cpu
 hidden: 32

@@ -1,18 +1,17 @@
-# The recipe of the shipped policy learn_hil/policies/default.pt (hash 7820f6bf): the fifth leg of the
-# warm-start chain stage1_train.yaml -> round2_train.yaml -> round3_train.yaml -> cap1_train.yaml -> this file
-# (see default_eval.md):
-#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_contact2
-# continues from cap1_662f8b4b.pt (iteration 9 of cap1_train.yaml) with the same expert (perception-aware,
-# tracking pull capped at 1.0 m: SBCConfig.max_tracking_error_m) and a contact tier of loss weight x11
-# (dagger.contact_weight) on the last centimetres (ToF < 0.12 m, neighbor < 0.15 m); iteration 9
-# (dagger_009.pt, hash 7820f6bf) -> default.pt. (best.pt, the in-run selection on 6 worlds per scenario
-# with a 0.05 m hover margin, picked iteration 13; iteration 9 had the best selection score, SL 0.96 /
-# SG 0.71, and hovers 0.06 m from its goal.)
-seed: 8
+# The recipe of the shipped policy learn_hil/policies/default.pt: the sixth leg of the warm-start chain
+# stage1_train.yaml -> round2_train.yaml -> round3_train.yaml -> cap1_train.yaml -> contact_cap1_train.yaml ->
+# this file (see default_eval.md):
+#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_fitA
+# continues from contact_cap1_7820f6bf.pt with the same expert and loss weights, on the observation whose
+# position error is capped at 1 m (layout.GOAL_POS_ERROR_CLIP_M, the expert's tracking-pull cap), fitting
+# 10 epochs per iteration at a learning rate of 1e-3 -> 1e-4 (was 4 epochs at 3e-4 -> 5e-5); the weights of
+# iterations 7-13 are averaged (dagger.average_from) into average.pt -> default.pt. 14 iterations, 26 min on
+# one core (two runs sharing the 2 cores).
+seed: 13
 device: cpu
 hidden: 32
-init_checkpoint: cap1_662f8b4b.pt
-init_checkpoint_hash: 662f8b4b
+init_checkpoint: contact_cap1_7820f6bf.pt
+init_checkpoint_hash: 7820f6bf
 dagger:
   iterations: 14
   worlds: 16
@@ -24,10 +23,10 @@ dagger:
   beta_decay: 0.7
   beta_min: 0.05
   mix_segment_steps: 50
-  epochs: 4
+  epochs: 10
   batch_size: 2048
-  lr: 0.0003
-  lr_final: 0.00005
+  lr: 0.001
+  lr_final: 0.0001
   loss: mse-clip
   max_samples: 900000
   reservoir_samples: 200000
@@ -37,6 +36,7 @@ dagger:
   contact_weight: 10.0
   contact_tof_m: 0.12
   contact_neighbor_m: 0.15
+  average_from: 7
 scenarios:
   weights: {straight-line: 0.35, swap-goal: 0.55, hover: 0.1}
   speed_mean_mps: 0.5
@@ -58,7 +58,7 @@ evaluation:
   drones: 8
   seed: 400000
   scenarios: [straight-line, swap-goal]
-  hover_select_m: 0.05  # best.pt = iteration 13; the shipped iteration 9 hovers 0.06 m from its goal
+  hover_select_m: 0.05
 expert:
   tof_view_only: true  # the expert avoids only the obstacles the ToF sectors see now
   max_tracking_error_m: 1.0

@@ -1,5 +1,5 @@
 # Third leg of the chain of the shipped policy (stage1_train.yaml -> round2_train.yaml -> this file ->
-# cap1_train.yaml -> default_train.yaml; see default_eval.md):
+# cap1_train.yaml -> contact_cap1_train.yaml -> default_train.yaml; see default_eval.md):
 #   learn-hil train learn_hil/policies/round3_train.yaml --out /work/train_run3
 # continues from round2_adb19b6a.pt (= the LAST iteration, dagger_015, of round2_train.yaml) at a lower
 # learning rate, more epochs and more swap-goal worlds; best.pt (= iteration 5, hash 728f1700) ->

@@ -73,6 +73,9 @@ class DaggerConfig:
     # loss weight of the roll and pitch modes of the rotor error (the tilt that moves the drone
     # sideways) relative to the collective and yaw modes; 1: the plain per-rotor loss
     tilt_weight: float = 1.0
+    # the weights of the iterations from this one to the last are averaged into out/average.pt (Polyak
+    # averaging over DAgger iterations: single iterations swing by +-0.08 on held-out success; None: off)
+    average_from: int | None = None
 
 
 @dataclass
@@ -255,6 +258,9 @@ def _validate(cfg: TrainConfig, err) -> None:
                   f"{d.proximity_weight} and {d.reservoir_samples}")
     if d.contact_weight < 0:
         raise err("dagger.contact_weight", f"must be >= 0, got {d.contact_weight}")
+    if d.average_from is not None and not 0 <= d.average_from < d.iterations:
+        raise err("dagger.average_from", f"expected an iteration in [0, {d.iterations - 1}] "
+                  f"(dagger.iterations is {d.iterations}), got {d.average_from}")
     if cfg.expert:
         import dataclasses as _dc
 

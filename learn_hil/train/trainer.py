@@ -6,6 +6,7 @@ Output directory layout::
     out/curves.csv            one row per iteration (losses, rollout stats, held-out metrics)
     out/ckpt_XXX.pt           checkpoint of every iteration (stage 1: dagger_XXX, stage 2: ppo_XXX)
     out/best.pt               the checkpoint with the best held-out score so far
+    out/average.pt            with dagger.average_from = K: the mean weights of dagger_K .. the last
     out/summary.json          history, best iteration and its evaluation
 
 Warm start: with `init_checkpoint` the actor starts from that checkpoint (its path and hash go
@@ -140,6 +141,8 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
     stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
                         max_steps=max_steps, warm=cfg.init_checkpoint is not None)
     summary["dagger"] = stage1["history"]
+    if cfg.dagger.average_from is not None:
+        summary["average"] = write_average(cfg, out, init_meta, evaluate)
     if cfg.ppo.enabled:
         from learn_hil.train.ppo import run_ppo
 
@@ -155,6 +158,27 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
     summary["train_s"] = time.perf_counter() - t0
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     return summary
+
+
+def write_average(cfg: TrainConfig, out: Path, init_meta: dict, evaluate: bool) -> dict:
+    """out/average.pt from the DAgger checkpoints of iterations >= dagger.average_from; evaluated like
+    the others (held-out score and hover) when `evaluate`. Returns its summary record."""
+    from learn_hil.policy.checkpoint import save_checkpoint
+    from learn_hil.train.averaging import average_actor
+    from learn_hil.train.evaluate import evaluate_policy, hover_error, score
+
+    its = range(cfg.dagger.average_from, cfg.dagger.iterations)
+    paths = [out / f"dagger_{i:03d}.pt" for i in its]
+    mean_actor = average_actor(paths)
+    meta = {"seed": cfg.seed, "config": cfg.to_dict(), "stage": "dagger-average",
+            "averaged_iterations": list(its), **init_meta}
+    record = {"path": str(out / "average.pt"), "iterations": list(its),
+              "hash": save_checkpoint(out / "average.pt", mean_actor, meta=meta)}
+    if evaluate:
+        e = cfg.evaluation
+        res = evaluate_policy(mean_actor, e.scenarios, trials=e.worlds, drones=e.drones, seed=e.seed)
+        record.update(eval=res, eval_score=score(res), hover=hover_error(mean_actor))
+    return record
 
 
 def with_seed(cfg: TrainConfig, seed: int | None) -> TrainConfig:
