@@ -1,4 +1,4 @@
-# Candidate: the recipe of contact_cap1_train.yaml run once more, from the shipped policy (7820f6bf):
+# Candidate: the recipe of contact_cap1_train.yaml run once more, from 7820f6bf (the shipped policy then):
 #   learn-hil train learn_hil/policies/leg6_train.yaml --out /work/train_leg6A
 # Result (2026-12-13, 14 iterations, 15 min on one core): iteration 13 (selection SL 0.94 / SG 0.71) on 50 held-out
 # trials: Swap Goal 0.675 (shipped 0.645; sweep seed 1: 0.698 vs 0.640) but Straight Line 0.925 (shipped 0.970) -
