@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 
 from learn_hil.control.qp import BatchOSQP, PerDroneOSQP
-from learn_hil.control.sbc import SafetyFilter, SBCConfig, all_rows, barrier_rows, wall_rows
+from learn_hil.control.sbc import (
+    SafetyFilter,
+    SBCConfig,
+    all_rows,
+    barrier_rows,
+    neighbor_rows,
+    obstacle_rows,
+    wall_rows,
+)
 
 BOX = 2.0
 
@@ -165,3 +173,17 @@ def test_wall_rows_normals_point_into_the_room():
     assert g[0, 4] @ np.array([0, 0, -100.0]) > b[0, 4]  # floor
     assert g[0, 5] @ np.array([0, 0, 100.0]) > b[0, 5]  # ceiling
     assert active.all() and np.all(h > 0)
+
+
+def test_obstacle_margin_moves_the_obstacle_barrier_only():
+    """SBCConfig.obstacle_margin_m replaces D_s / 2 in the obstacle rows; neighbor rows keep D_s."""
+    pos, vel = np.array([[0.0, 0.0, 1.0]]), np.array([[0.2, 0.0, 0.0]])
+    obs_xy, obs_r, mask = np.array([[[0.4, 0.0]]]), np.array([[0.3]]), np.array([[True]])  # surface 0.1 m ahead
+    _, b_ref, h_ref, _ = obstacle_rows(pos, vel, obs_xy, obs_r, mask, SBCConfig())
+    _, b_far, h_far, _ = obstacle_rows(pos, vel, obs_xy, obs_r, mask, SBCConfig(obstacle_margin_m=0.08))
+    gap_ref, gap_far = 0.1 - 0.05, 0.1 - 0.08
+    np.testing.assert_allclose(h_ref, np.sqrt(2 * 2.0 * gap_ref) - 0.2)
+    np.testing.assert_allclose(h_far, np.sqrt(2 * 2.0 * gap_far) - 0.2)
+    assert b_far[0, 0] < b_ref[0, 0]  # less acceleration towards the obstacle is allowed
+    nbr = (pos, vel, np.array([[[0.5, 0.0, 1.0]]]), np.zeros((1, 1, 3)), np.array([[True]]))
+    np.testing.assert_array_equal(neighbor_rows(*nbr, SBCConfig())[1], neighbor_rows(*nbr, SBCConfig(obstacle_margin_m=0.08))[1])

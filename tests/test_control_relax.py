@@ -1,4 +1,5 @@
-"""Infeasible SBC QPs: neighbor rows relaxed, obstacles/walls/box hard; the deadlock bias helpers."""
+"""Infeasible SBC QPs: neighbor rows relaxed, obstacles/walls/box hard; the deadlock bias helpers; the
+training-time expert options (ToF-view obstacles, capped tracking pull)."""
 
 from __future__ import annotations
 
@@ -170,18 +171,3 @@ def test_single_drone_sbc_honours_the_same_tracking_cap():
     capped = SingleDroneSBC((8.0, 8.0, 3.0), config=SBCConfig(max_tracking_error_m=0.2)).safe_acceleration(pos, vel, goal)
     assert capped[2] < 0.2 * 4.5 + 1e-6 < free[2]
 
-
-def test_obstacle_margin_moves_the_obstacle_barrier_only():
-    """SBCConfig.obstacle_margin_m replaces D_s / 2 in the obstacle rows; neighbor rows keep D_s."""
-    from learn_hil.control.sbc import neighbor_rows, obstacle_rows
-
-    pos, vel = np.array([[0.0, 0.0, 1.0]]), np.array([[0.2, 0.0, 0.0]])
-    obs_xy, obs_r, mask = np.array([[[0.4, 0.0]]]), np.array([[0.3]]), np.array([[True]])  # surface 0.1 m ahead
-    _, b_ref, h_ref, _ = obstacle_rows(pos, vel, obs_xy, obs_r, mask, SBCConfig())
-    _, b_far, h_far, _ = obstacle_rows(pos, vel, obs_xy, obs_r, mask, SBCConfig(obstacle_margin_m=0.08))
-    gap_ref, gap_far = 0.1 - 0.05, 0.1 - 0.08
-    np.testing.assert_allclose(h_ref, np.sqrt(2 * 2.0 * gap_ref) - 0.2)
-    np.testing.assert_allclose(h_far, np.sqrt(2 * 2.0 * gap_far) - 0.2)
-    assert b_far[0, 0] < b_ref[0, 0]  # less acceleration towards the obstacle is allowed
-    nbr = (pos, vel, np.array([[[0.5, 0.0, 1.0]]]), np.zeros((1, 1, 3)), np.array([[True]]))
-    np.testing.assert_array_equal(neighbor_rows(*nbr, SBCConfig())[1], neighbor_rows(*nbr, SBCConfig(obstacle_margin_m=0.08))[1])

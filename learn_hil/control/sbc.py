@@ -58,7 +58,8 @@ class SBCConfig:
     max_obstacles: int = 8  # rows reserved for obstacles (nearest first)
     wall_margin_m: float | None = None  # None: D_s / 2
     # distance kept from an obstacle's surface (None: D_s / 2, the reference). The collision check fires at
-    # the arm length (0.046 m), so the reference keeps only 4 mm in hand; a student imitating it needs more
+    # the arm length (0.046 m), so the reference keeps only 4 mm in hand; more costs the expert itself dearly
+    # in the dense forests (Swap Goal, 20 trials: 0.969 at 5 cm, 0.912 at 6 cm, 0.831 at 8 cm)
     obstacle_margin_m: float | None = None
     min_gap_m: float = 1e-4  # d - D is floored here inside the square root's derivative
     # infeasible QP: solve again with the neighbor rows dropped (obstacles, walls, box stay hard);

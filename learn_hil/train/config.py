@@ -10,7 +10,7 @@ naming the file and the dotted key::
     dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
-             contact_neighbor_m, reservoir_samples}
+             contact_neighbor_m, reservoir_samples, average_from}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
