@@ -109,6 +109,64 @@ def test_ppo_runs_and_updates():
     assert any(not torch.equal(b, a) for b, a in zip(before, actor.parameters(), strict=True))
 
 
+@pytest.mark.parametrize("replay", [0, 400])
+def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(replay):
+    """critic_warmup: the actor is unchanged while the critic learns; bc_weight: PPO on the student's
+    own states pulls a perturbed shipped actor back toward the training expert's thrusts (on held-out
+    expert states), further than the same PPO run without the anchor; with a replay (bc_replay_samples)
+    as well as on the current rollout alone."""
+    import torch
+
+    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, load_checkpoint
+    from learn_hil.train.config import expert_config
+    from learn_hil.train.dagger import imitation_loss
+    from learn_hil.train.ppo import run_ppo
+    from learn_hil.train.rollout import collect_dagger, sample_batch
+
+    torch.set_num_threads(1)
+    cfg = config_from_dict({"expert": {"tof_view_only": True},
+                            "ppo": {"enabled": True, "iterations": 4, "worlds": 1, "drones": 3, "horizon_steps": 40,
+                                    "epochs": 4, "minibatch": 32, "lr": 1e-3, "sbc_stage_after": 0,
+                                    "bc_weight": 50.0, "critic_warmup": 1, "bc_replay_samples": replay}}, "ppo")
+    rng = np.random.default_rng(5)
+    shipped, _ = load_checkpoint(DEFAULT_POLICY_FILE)
+    held = collect_dagger(shipped, sample_batch(rng, 1, 3, cfg.scenarios, cfg.randomization), beta=1.0, rng=rng,
+                          sample_every=2, settle_s=0.0, mix_segment_steps=50, max_steps=120,
+                          expert_config=expert_config(cfg))
+    obs, tgt = torch.from_numpy(held.obs), torch.from_numpy(held.target)
+
+    def held_loss(actor) -> float:
+        with torch.no_grad():
+            return float(imitation_loss(actor(obs)[0], tgt))
+
+    def perturbed():
+        actor, _ = load_checkpoint(DEFAULT_POLICY_FILE)
+        gen = torch.Generator().manual_seed(0)
+        with torch.no_grad():
+            for p in actor.parameters():
+                p.add_(0.3 * p.abs().mean() * torch.randn(p.shape, generator=gen))
+        return actor
+
+    actor = perturbed()
+    loss0 = held_loss(actor)
+    start = [p.detach().clone() for p in actor.parameters()]
+    after_warmup = []
+
+    def on_iteration(record):
+        if record["iteration"] == 0:
+            after_warmup.extend(p.detach().clone() for p in actor.parameters())
+
+    hist = run_ppo(cfg, actor, on_iteration=on_iteration)["history"]
+    assert hist[0]["critic_warmup"] and hist[0]["policy_loss"] == 0.0 and hist[0]["bc_loss"] == 0.0
+    assert all(torch.equal(a, b) for a, b in zip(start, after_warmup, strict=True))
+    assert all(r["bc_loss"] > 0 and not r["critic_warmup"] for r in hist[1:])
+    assert (0 < hist[-1]["bc_replay"] <= replay + 40 * 3) if replay else hist[-1]["bc_replay"] == 0
+    anchored = held_loss(actor)
+    plain = perturbed()
+    run_ppo(config_from_dict({**cfg.to_dict(), "ppo": {**cfg.to_dict()["ppo"], "bc_weight": 0.0}}, "ppo"), plain)
+    assert anchored < 0.5 * loss0 and anchored < 0.8 * held_loss(plain)
+
+
 def test_sdf_grid_sees_obstacle():
     from learn_hil.mission import Cylinder
     from learn_hil.sim.simulator import Simulator

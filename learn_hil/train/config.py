@@ -19,7 +19,8 @@ naming the file and the dotted key::
     expert: {SBCConfig field: value} (training-time expert overrides)
     evaluation: {every, worlds, drones, seed, scenarios}
     ppo: {enabled, iterations, worlds, drones, horizon_steps, epochs, minibatch, lr, gamma, lam, clip,
-          entropy, init_log_std, sbc_stage_after, critic_hidden}
+          entropy, init_log_std, sbc_stage_after, critic_hidden, bc_weight, bc_replay_samples,
+          critic_warmup}
 """
 
 from __future__ import annotations
@@ -134,6 +135,13 @@ class PPOConfig:
     init_log_std: float = -2.5
     sbc_stage_after: int = 5  # iterations of nominal reward before the SBC-guided terms
     critic_hidden: int = 64
+    # imitation anchor: bc_weight x the stage-1 loss (dagger.loss, contact weights) between the actor's mean and
+    # the training expert's thrusts on the rollout's own states (0: pure PPO)
+    bc_weight: float = 0.0
+    # > 0: the anchor's minibatches are drawn from a replay of the last bc_replay_samples labelled states of all
+    # iterations so far (every dagger.sample_every-th step), like stage 1's aggregate; 0: this rollout's states only
+    bc_replay_samples: int = 0
+    critic_warmup: int = 0  # first iterations that fit only the critic (actor and log-std frozen)
 
 
 @dataclass
@@ -258,6 +266,9 @@ def _validate(cfg: TrainConfig, err) -> None:
                   f"{d.proximity_weight} and {d.reservoir_samples}")
     if d.contact_weight < 0:
         raise err("dagger.contact_weight", f"must be >= 0, got {d.contact_weight}")
+    for key in ("bc_weight", "bc_replay_samples", "critic_warmup"):
+        if getattr(cfg.ppo, key) < 0:
+            raise err(f"ppo.{key}", f"must be >= 0, got {getattr(cfg.ppo, key)}")
     if d.average_from is not None and not 0 <= d.average_from < d.iterations:
         raise err("dagger.average_from", f"expected an iteration in [0, {d.iterations - 1}] "
                   f"(dagger.iterations is {d.iterations}), got {d.average_from}")

@@ -15,6 +15,15 @@ SBC on the same state: thrust disagreement |u - u_sbc| scaled by exp(-h_min / 0.
 smallest active barrier value, floored at 0: close to the boundary counts more) (w 1), boundary proximity
 exp(-h_min / 0.1) (w 0.5), no QP solution (w 1); while the filter is active (its safe
 acceleration differs from the tracking acceleration) effort and smoothness are masked out.
+
+Imitation anchor (`ppo.bc_weight` > 0): the actor's loss adds bc_weight x the stage-1 loss between its
+mean and the training expert's thrusts (the SBC of `expert`, the same one DAgger imitates) on the states
+the rollout visited, with stage 1's encounter weights; drones on the floor weigh 0. On these student
+states this is DAgger carried on inside PPO: the policy gradient may move the actor only where it pays
+more than the imitation it gives up. With `ppo.bc_replay_samples` > 0 the anchor's minibatches come
+from a replay of the labelled states of all iterations so far (stage 1's `Dataset` window), so it
+holds the actor to the expert everywhere, not only on the last two seconds flown. `ppo.critic_warmup` iterations first fit the fresh critic to the
+warm-started actor's returns with the actor and its log-std frozen.
 """
 
 from __future__ import annotations
@@ -83,10 +92,10 @@ class SBCProbe:
     thrusts u_sbc (W, N, 4), smallest active barrier value h_min (W, N), filter active (W, N),
     QP feasible (W, N)."""
 
-    def __init__(self):
+    def __init__(self, config=None):
         from learn_hil.control import SBCController
 
-        self.sbc = SBCController()
+        self.sbc = SBCController(config)
 
     def reset(self, sim) -> None:
         self.sbc.reset(sim)
@@ -169,6 +178,8 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
     from learn_hil.onboard.observation import build_observation
     from learn_hil.policy.model import LearnCritic
     from learn_hil.sim.simulator import Simulator
+    from learn_hil.train.config import expert_config
+    from learn_hil.train.dagger import Dataset, imitation_loss, sample_weights
     from learn_hil.train.rollout import sample_batch
 
     p = cfg.ppo
@@ -179,7 +190,8 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
     actor.to(device).train()
     opt = torch.optim.Adam([*actor.parameters(), log_std, *critic.parameters()], lr=p.lr)
     horizon = p.horizon_steps if max_steps is None else min(p.horizon_steps, max_steps)
-    probe = SBCProbe()
+    probe = SBCProbe(expert_config(cfg))
+    replay = Dataset(p.bc_replay_samples, seed=cfg.seed + 2) if p.bc_weight > 0 and p.bc_replay_samples > 0 else None
     sim = None
     history = []
     sc = cfg.scenarios
@@ -195,6 +207,7 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
     for it in range(p.iterations):
         t0 = time.perf_counter()
         use_sbc = it >= p.sbc_stage_after
+        warmup = it < p.critic_warmup
         if sim is None or sim.t_s + horizon * sim.control_dt_s > sim.trajectory_duration_s + cfg.dagger.settle_s:
             sim = new_sim()
             u_prev = np.asarray(sim.last_command, float).copy()
@@ -206,12 +219,18 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
         logp_buf = np.zeros((horizon, b), np.float32)
         val_buf = np.zeros((horizon, b), np.float32)
         rew_buf = np.zeros((horizon, b), np.float32)
+        tgt_buf = np.zeros((horizon, b, 4), np.float32)  # 2 u_expert - 1 (with bc_weight > 0)
+        up_buf = np.ones((horizon, b), bool)  # drone not on the floor
         term_means: dict[str, float] = {}
         for t in range(horizon):
             o = sim.observe()
             obs = build_observation(o["estimate"], o["goal"], o["neighbor_obs"], o["tof_m"]).reshape(b, -1)
             cobs = critic_observation(sim).reshape(b, -1)
-            sbc = probe(sim) if use_sbc else None
+            probed = probe(sim) if use_sbc or p.bc_weight > 0 else None
+            sbc = probed if use_sbc else None
+            if probed is not None:
+                tgt_buf[t] = 2.0 * probed["u"].reshape(b, 4) - 1.0
+            up_buf[t] = ~sim.contacts.crashed.reshape(b)
             with torch.no_grad():
                 mean, _ = actor(torch.from_numpy(obs).to(device))
                 dist = torch.distributions.Normal(mean, log_std.exp())
@@ -232,34 +251,59 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
             last_v, _ = critic(torch.from_numpy(critic_observation(sim).reshape(b, -1)).to(device))
         adv, ret = gae(rew_buf, val_buf, last_v.cpu().numpy(), p.gamma, p.lam)
         adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-        tensors = [torch.from_numpy(x.reshape(horizon * b, *x.shape[2:])).to(device)
-                   for x in (obs_buf, cobs_buf, act_buf, logp_buf, adv.astype(np.float32), ret.astype(np.float32))]
         m = horizon * b
+        bc_w = np.zeros(m, np.float32)
+        if p.bc_weight > 0:
+            enc = sample_weights(obs_buf.reshape(m, -1), cfg.dagger)
+            bc_w = (np.ones(m, np.float32) if enc is None else enc) * up_buf.reshape(m)
+        tensors = [torch.from_numpy(x.reshape(m, *x.shape[2:])).to(device)
+                   for x in (obs_buf, cobs_buf, act_buf, logp_buf, adv.astype(np.float32), ret.astype(np.float32),
+                             tgt_buf, bc_w)]
+        if replay is not None:
+            every = slice(None, None, cfg.dagger.sample_every)
+            keep = up_buf[every].reshape(-1)
+            replay.add(obs_buf[every].reshape(-1, layout.OBS_DIM)[keep], tgt_buf[every].reshape(-1, 4)[keep])
+            r_obs, r_tgt = replay.arrays()
+            r_w = sample_weights(r_obs, cfg.dagger)
+            replay_t = [torch.from_numpy(x).to(device) for x in
+                        (r_obs, r_tgt, np.ones(len(r_obs), np.float32) if r_w is None else r_w)]
         actor.train()
-        pl = vl = 0.0
+        log_std.requires_grad_(not warmup)
+        pl = vl = bl = 0.0
         n_upd = 0
         for _ in range(p.epochs):
             perm = torch.from_numpy(rng.permutation(m)).to(device)
             for s in range(0, m, p.minibatch):
                 idx = perm[s:s + p.minibatch]
-                o_, co_, a_, lp_, ad_, rt_ = (x[idx] for x in tensors)
-                mean, _ = actor(o_)
-                dist = torch.distributions.Normal(mean, log_std.exp())
-                ratio = torch.exp(dist.log_prob(a_).sum(-1) - lp_)
-                pg = -torch.min(ratio * ad_, torch.clamp(ratio, 1 - p.clip, 1 + p.clip) * ad_).mean()
+                o_, co_, a_, lp_, ad_, rt_, tg_, bw_ = (x[idx] for x in tensors)
                 v, _ = critic(co_)
                 v_loss = torch.mean((v - rt_) ** 2)
-                loss = pg + 0.5 * v_loss - p.entropy * dist.entropy().sum(-1).mean()
+                loss = 0.5 * v_loss
+                if not warmup:
+                    mean, _ = actor(o_)
+                    dist = torch.distributions.Normal(mean, log_std.exp())
+                    ratio = torch.exp(dist.log_prob(a_).sum(-1) - lp_)
+                    pg = -torch.min(ratio * ad_, torch.clamp(ratio, 1 - p.clip, 1 + p.clip) * ad_).mean()
+                    loss = loss + pg - p.entropy * dist.entropy().sum(-1).mean()
+                    pl += pg.item()
+                    if p.bc_weight > 0:
+                        if replay is not None:
+                            r_idx = torch.from_numpy(rng.integers(0, len(replay_t[0]), len(idx))).to(device)
+                            o_, tg_, bw_ = (x[r_idx] for x in replay_t)
+                            mean, _ = actor(o_)
+                        bc = imitation_loss(mean, tg_, cfg.dagger.loss, weight=bw_, tilt_weight=cfg.dagger.tilt_weight)
+                        loss = loss + p.bc_weight * bc
+                        bl += bc.item()
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_([*actor.parameters(), *critic.parameters()], 0.5)
                 opt.step()
-                pl += pg.item()
                 vl += v_loss.item()
                 n_upd += 1
         actor.eval()
-        record = {"stage": "ppo", "iteration": it, "reward_stage": 2 if use_sbc else 1,
+        record = {"stage": "ppo", "iteration": it, "reward_stage": 2 if use_sbc else 1, "critic_warmup": warmup,
                   "reward": float(rew_buf.sum(0).mean()), "policy_loss": pl / max(n_upd, 1),
+                  "bc_loss": bl / max(n_upd, 1), "bc_replay": 0 if replay is None else len(replay),
                   "value_loss": vl / max(n_upd, 1), "log_std": log_std.mean().item(), "samples_new": m,
                   "rollout_s": time.perf_counter() - t0, "updates": n_upd}
         record.update({f"cost_{k}": v for k, v in term_means.items()})
