@@ -37,6 +37,9 @@ def test_bad_key_names_file_and_key(tmp_path):
     ({"randomization": {"mass_scale": [1.2, 0.8]}}, "randomization.mass_scale"),
     ({"device": "tpu"}, "device"),
     ({"dagger": {"iterations": 4, "average_from": 4}}, "dagger.average_from"),
+    ({"dagger": {"average_epochs": True}}, "dagger.average_epochs"),
+    ({"ppo": {"bc_weight": -1.0}}, "ppo.bc_weight"),
+    ({"ppo": {"bc_replay_samples": -5}}, "ppo.bc_replay_samples"),
     ([1, 2], "top level"),
 ])
 def test_bad_values_are_named(data, key):
@@ -316,6 +319,35 @@ def test_warm_run_averages_its_late_iterations(tmp_path):
     assert policy_hash(one) != policy_hash(two) != meta["hash"]
     for name, value in avg.state_dict().items():
         torch.testing.assert_close(value, (one.state_dict()[name] + two.state_dict()[name]) / 2)
+
+
+def test_epoch_averaging_takes_every_fitting_epoch(tmp_path):
+    """dagger.average_epochs: average.pt is the mean over every epoch's weights of the averaged iterations
+    (out/epochs/); an iteration's last epoch is its checkpoint."""
+    import torch
+
+    from learn_hil.policy.checkpoint import fresh_actor, load_checkpoint, policy_hash, save_checkpoint
+    from learn_hil.train.trainer import epoch_path, train
+
+    init = fresh_actor(seed=6)
+    init.set_normalization(np.zeros(62, np.float32), np.full(62, 0.9, np.float32))
+    save_checkpoint(tmp_path / "init.pt", init)
+    cfg_path = tmp_path / "avg.yaml"
+    cfg_path.write_text("seed: 2\ninit_checkpoint: init.pt\n"
+                        "dagger: {iterations: 3, worlds: 1, drones: 3, sample_every: 2, epochs: 2, batch_size: 128,\n"
+                        "         beta0: 0.5, average_from: 1, average_epochs: true}\n"
+                        "scenarios: {weights: {straight-line: 1.0}}\n")
+    run = tmp_path / "run"
+    summary = train(load_config(cfg_path), run, max_steps=30, evaluate=False)
+    assert sorted(p.name for p in (run / "epochs").iterdir()) == [
+        f"dagger_00{i}_e0{e}.pt" for i in (1, 2) for e in (0, 1)]
+    snaps = [load_checkpoint(epoch_path(run, i, e))[0] for i in (1, 2) for e in (0, 1)]
+    assert policy_hash(snaps[3]) == policy_hash(load_checkpoint(run / "dagger_002.pt")[0])
+    assert policy_hash(snaps[0]) != policy_hash(snaps[1])
+    avg, meta = load_checkpoint(run / "average.pt")
+    assert summary["average"]["snapshots"] == 4 and summary["average"]["hash"] == meta["hash"]
+    for name, value in avg.state_dict().items():
+        torch.testing.assert_close(value, sum(s.state_dict()[name] for s in snaps) / 4)
 
 
 def test_averaging_refuses_checkpoints_of_different_normalisation(tmp_path):

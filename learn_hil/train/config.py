@@ -10,7 +10,7 @@ naming the file and the dotted key::
     dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
-             contact_neighbor_m, reservoir_samples, average_from}
+             contact_neighbor_m, reservoir_samples, average_from, average_epochs}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
@@ -77,6 +77,9 @@ class DaggerConfig:
     # the weights of the iterations from this one to the last are averaged into out/average.pt (Polyak
     # averaging over DAgger iterations: single iterations swing by +-0.08 on held-out success; None: off)
     average_from: int | None = None
+    # true: average the weights after every fitting epoch of those iterations (out/epochs/), not only each
+    # iteration's last (stochastic weight averaging over epochs x iterations)
+    average_epochs: bool = False
 
 
 @dataclass
@@ -269,6 +272,8 @@ def _validate(cfg: TrainConfig, err) -> None:
     for key in ("bc_weight", "bc_replay_samples", "critic_warmup"):
         if getattr(cfg.ppo, key) < 0:
             raise err(f"ppo.{key}", f"must be >= 0, got {getattr(cfg.ppo, key)}")
+    if d.average_epochs and d.average_from is None:
+        raise err("dagger.average_epochs", "needs dagger.average_from (the first iteration averaged)")
     if d.average_from is not None and not 0 <= d.average_from < d.iterations:
         raise err("dagger.average_from", f"expected an iteration in [0, {d.iterations - 1}] "
                   f"(dagger.iterations is {d.iterations}), got {d.average_from}")

@@ -159,9 +159,10 @@ class Dataset:
 
 def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: int, lr: float,
         weight_decay: float, loss_kind: str, rng: np.random.Generator, device: str = "cpu",
-        optimizer=None, weight: np.ndarray | None = None, tilt_weight: float = 1.0) -> tuple[list[float], object]:
+        optimizer=None, weight: np.ndarray | None = None, tilt_weight: float = 1.0,
+        on_epoch: Callable[[int], None] | None = None) -> tuple[list[float], object]:
     """Train `actor` on (obs (M, 62), target (M, 4)), optional per-sample loss `weight` (M,);
-    returns (mean loss per epoch, optimizer)."""
+    `on_epoch(epoch)` is called after each epoch; returns (mean loss per epoch, optimizer)."""
     import torch
 
     actor.train()
@@ -188,6 +189,8 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
             total += loss.item() * len(idx)
             count += len(idx)
         losses.append(total / max(count, 1))
+        if on_epoch is not None:
+            on_epoch(len(losses) - 1)
     actor.eval()
     return losses, optimizer
 
@@ -203,9 +206,10 @@ def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device
 
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
                on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None,
-               warm: bool = False) -> dict:
+               warm: bool = False, on_epoch: Callable[[int, int], None] | None = None) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
-    curves); `max_steps` caps the control steps of each rollout (tests). `warm`: the actor is a
+    curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
+    of each rollout (tests). `warm`: the actor is a
     warm start whose normalisation stays frozen. Returns a summary."""
     from learn_hil.policy.normalization import RunningNormalizer
     from learn_hil.train.config import expert_config
@@ -248,7 +252,8 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         t_fit = time.perf_counter()
         losses, optimizer = fit(actor, obs, tgt, epochs=d.epochs, batch_size=d.batch_size, lr=lr,
                                 weight_decay=d.weight_decay, loss_kind=d.loss, rng=rng, device=device,
-                                optimizer=optimizer, weight=weight, tilt_weight=d.tilt_weight)
+                                optimizer=optimizer, weight=weight, tilt_weight=d.tilt_weight,
+                                on_epoch=None if on_epoch is None else (lambda e, it=it: on_epoch(it, e)))
         fit_s = time.perf_counter() - t_fit
         roll_s = sum(s["wall_s"] for s in roll_stats)
         drone_steps = sum(s["drone_steps"] for s in roll_stats)

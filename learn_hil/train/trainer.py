@@ -7,6 +7,7 @@ Output directory layout::
     out/ckpt_XXX.pt           checkpoint of every iteration (stage 1: dagger_XXX, stage 2: ppo_XXX)
     out/best.pt               the checkpoint with the best held-out score so far
     out/average.pt            with dagger.average_from = K: the mean weights of dagger_K .. the last
+                              (with dagger.average_epochs: of every fitting epoch of those, out/epochs/)
     out/summary.json          history, best iteration and its evaluation
 
 Warm start: with `init_checkpoint` the actor starts from that checkpoint (its path and hash go
@@ -137,9 +138,17 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
         if progress is not None:
             progress("batch", stats)
 
+    def on_epoch(iteration: int, epoch: int) -> None:
+        if iteration >= cfg.dagger.average_from:
+            save_checkpoint(epoch_path(out, iteration, epoch), actor.to("cpu"),
+                            meta={"seed": cfg.seed, "stage": "dagger-epoch", "iteration": iteration, "epoch": epoch,
+                                  **init_meta})
+            actor.to(device)
+
     summary: dict = {"config": cfg.to_dict()}
     stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
-                        max_steps=max_steps, warm=cfg.init_checkpoint is not None)
+                        max_steps=max_steps, warm=cfg.init_checkpoint is not None,
+                        on_epoch=on_epoch if cfg.dagger.average_epochs else None)
     summary["dagger"] = stage1["history"]
     if cfg.dagger.average_from is not None:
         summary["average"] = write_average(cfg, out, init_meta, evaluate)
@@ -168,17 +177,24 @@ def write_average(cfg: TrainConfig, out: Path, init_meta: dict, evaluate: bool) 
     from learn_hil.train.evaluate import evaluate_policy, hover_error, score
 
     its = range(cfg.dagger.average_from, cfg.dagger.iterations)
-    paths = [out / f"dagger_{i:03d}.pt" for i in its]
+    if cfg.dagger.average_epochs:
+        paths = [epoch_path(out, i, e) for i in its for e in range(cfg.dagger.epochs)]
+    else:
+        paths = [out / f"dagger_{i:03d}.pt" for i in its]
     mean_actor = average_actor(paths)
     meta = {"seed": cfg.seed, "config": cfg.to_dict(), "stage": "dagger-average",
             "averaged_iterations": list(its), **init_meta}
-    record = {"path": str(out / "average.pt"), "iterations": list(its),
+    record = {"path": str(out / "average.pt"), "iterations": list(its), "snapshots": len(paths),
               "hash": save_checkpoint(out / "average.pt", mean_actor, meta=meta)}
     if evaluate:
         e = cfg.evaluation
         res = evaluate_policy(mean_actor, e.scenarios, trials=e.worlds, drones=e.drones, seed=e.seed)
         record.update(eval=res, eval_score=score(res), hover=hover_error(mean_actor))
     return record
+
+
+def epoch_path(out: Path, iteration: int, epoch: int) -> Path:
+    return out / "epochs" / f"dagger_{iteration:03d}_e{epoch:02d}.pt"
 
 
 def with_seed(cfg: TrainConfig, seed: int | None) -> TrainConfig:
