@@ -3,7 +3,7 @@
 # 4.6 cm arm, so the reference expert keeps only 4 mm in hand):
 #   learn-hil train learn_hil/policies/margin_train.yaml --out /work/train_margin
 # Result (2026-12-13, 27 min on one core): average.pt (iterations 7-13) on 50 held-out Swap Goal trials 0.623
-# (shipped 0.703): obstacle contacts unchanged (0.270), more quads not arriving (incomplete 0.42, was 0.16).
+# (shipped 0.703): obstacle contacts about the same (0.270, was 0.258), more quads not arriving (incomplete 0.42, was 0.16).
 # The safer teacher (Swap Goal 0.912 alone, 20 trials) teaches a slower, stuck student - not shipped.
 seed: 31
 device: cpu

@@ -22,8 +22,9 @@ the rollout visited, with stage 1's encounter weights; drones on the floor weigh
 states this is DAgger carried on inside PPO: the policy gradient may move the actor only where it pays
 more than the imitation it gives up. With `ppo.bc_replay_samples` > 0 the anchor's minibatches come
 from a replay of the labelled states of all iterations so far (stage 1's `Dataset` window), so it
-holds the actor to the expert everywhere, not only on the last two seconds flown. `ppo.critic_warmup` iterations first fit the fresh critic to the
-warm-started actor's returns with the actor and its log-std frozen.
+holds the actor to the expert everywhere, not only on the last two seconds flown. `ppo.critic_warmup`
+iterations first fit the fresh critic to the warm-started actor's returns with the actor and its
+log-std frozen.
 """
 
 from __future__ import annotations
@@ -287,11 +288,13 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
                     loss = loss + pg - p.entropy * dist.entropy().sum(-1).mean()
                     pl += pg.item()
                     if p.bc_weight > 0:
-                        if replay is not None:
+                        bc_mean, bc_tgt, bc_wt = mean, tg_, bw_  # this rollout's minibatch
+                        if replay is not None:  # or a minibatch of the replay
                             r_idx = torch.from_numpy(rng.integers(0, len(replay_t[0]), len(idx))).to(device)
-                            o_, tg_, bw_ = (x[r_idx] for x in replay_t)
-                            mean, _ = actor(o_)
-                        bc = imitation_loss(mean, tg_, cfg.dagger.loss, weight=bw_, tilt_weight=cfg.dagger.tilt_weight)
+                            r_obs_, bc_tgt, bc_wt = (x[r_idx] for x in replay_t)
+                            bc_mean, _ = actor(r_obs_)
+                        bc = imitation_loss(bc_mean, bc_tgt, cfg.dagger.loss, weight=bc_wt,
+                                            tilt_weight=cfg.dagger.tilt_weight)
                         loss = loss + p.bc_weight * bc
                         bl += bc.item()
                 opt.zero_grad(set_to_none=True)
