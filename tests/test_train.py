@@ -40,6 +40,7 @@ def test_bad_key_names_file_and_key(tmp_path):
     ({"dagger": {"average_epochs": True}}, "dagger.average_epochs"),
     ({"ppo": {"bc_weight": -1.0}}, "ppo.bc_weight"),
     ({"ppo": {"bc_replay_samples": -5}}, "ppo.bc_replay_samples"),
+    ({"ppo": {"reward_weights": {"qo_typo": 5.0}}}, "ppo.reward_weights.qo_typo"),
     ([1, 2], "top level"),
 ])
 def test_bad_values_are_named(data, key):
@@ -168,6 +169,23 @@ def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(repla
     plain = perturbed()
     run_ppo(config_from_dict({**cfg.to_dict(), "ppo": {**cfg.to_dict()["ppo"], "bc_weight": 0.0}}, "ppo"), plain)
     assert anchored < 0.5 * loss0 and anchored < 0.8 * held_loss(plain)
+
+
+def test_step_reward_weights_override_by_name():
+    """ppo.reward_weights: an overridden weight scales only its own term of the reward."""
+    from learn_hil.sim.simulator import Simulator
+    from learn_hil.sim.world import make_scenario
+    from learn_hil.train.ppo import WEIGHTS, step_reward
+
+    sim = Simulator(make_scenario("straight-line", 3, seed=1), seed=0, noise=False)
+    u = np.full((1, 3, 4), 0.4)
+    sim.step(u)
+    zero = np.zeros((1, 3), int)
+    base, terms = step_reward(sim, u, u, zero, zero, None)
+    heavier, _ = step_reward(sim, u, u, zero, zero, None, {**WEIGHTS, "position": 3.0})
+    pos_err = np.linalg.norm(sim.pos - sim.goal[..., 0:3], axis=-1)
+    assert terms["position"] > 0
+    np.testing.assert_allclose(heavier - base, -sim.control_dt_s * 2.0 * pos_err, rtol=1e-9, atol=1e-12)
 
 
 def test_sdf_grid_sees_obstacle():

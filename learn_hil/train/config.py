@@ -20,7 +20,7 @@ naming the file and the dotted key::
     evaluation: {every, worlds, drones, seed, scenarios}
     ppo: {enabled, iterations, worlds, drones, horizon_steps, epochs, minibatch, lr, gamma, lam, clip,
           entropy, init_log_std, sbc_stage_after, critic_hidden, bc_weight, bc_replay_samples,
-          critic_warmup}
+          critic_warmup, reward_weights}
 """
 
 from __future__ import annotations
@@ -145,6 +145,8 @@ class PPOConfig:
     # iterations so far (every dagger.sample_every-th step), like stage 1's aggregate; 0: this rollout's states only
     bc_replay_samples: int = 0
     critic_warmup: int = 0  # first iterations that fit only the critic (actor and log-std frozen)
+    # reward weights overriding the paper's (ppo.WEIGHTS), e.g. {qo: 50.0}
+    reward_weights: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -272,6 +274,13 @@ def _validate(cfg: TrainConfig, err) -> None:
     for key in ("bc_weight", "bc_replay_samples", "critic_warmup"):
         if getattr(cfg.ppo, key) < 0:
             raise err(f"ppo.{key}", f"must be >= 0, got {getattr(cfg.ppo, key)}")
+    from learn_hil.train.ppo import WEIGHTS
+
+    for key, v in cfg.ppo.reward_weights.items():
+        if key not in WEIGHTS:
+            raise err(f"ppo.reward_weights.{key}", f"unknown reward term; expected one of {', '.join(WEIGHTS)}")
+        if v < 0:
+            raise err(f"ppo.reward_weights.{key}", f"must be >= 0, got {v}")
     if d.average_epochs and d.average_from is None:
         raise err("dagger.average_epochs", "needs dagger.average_from (the first iteration averaged)")
     if d.average_from is not None and not 0 <= d.average_from < d.iterations:

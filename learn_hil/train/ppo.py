@@ -10,7 +10,7 @@ Reward per drone and control step (facts, Reward): r = -dt * sum of weighted cos
     body rate |omega| (0.2), crash (1), low altitude z < 0.2 m (1), new quad collision (5),
     new obstacle collision (5), obstacle proximity 0.05 / max(d, 0.01) when d < 0.05 m, smoothness
     |u_t - u_{t-1}| (4).
-Stage 2 (from iteration `sbc_stage_after`) adds the SBC-guided terms, computed by the privileged
+`ppo.reward_weights` overrides these weights by name. Stage 2 (from iteration `sbc_stage_after`) adds the SBC-guided terms, computed by the privileged
 SBC on the same state: thrust disagreement |u - u_sbc| scaled by exp(-h_min / 0.5) (h_min the
 smallest active barrier value, floored at 0: close to the boundary counts more) (w 1), boundary proximity
 exp(-h_min / 0.1) (w 0.5), no QP solution (w 1); while the filter is active (its safe
@@ -127,7 +127,7 @@ class SBCProbe:
 
 
 def step_reward(sim, u: np.ndarray, u_prev: np.ndarray, prev_qq: np.ndarray, prev_qo: np.ndarray,
-                sbc: dict | None) -> tuple[np.ndarray, dict]:
+                sbc: dict | None, weights: dict[str, float] = WEIGHTS) -> tuple[np.ndarray, dict]:
     """Reward (W, N) of the control step just taken (see the module docstring) and its terms."""
     from learn_hil.sim.dynamics import yaw_of
 
@@ -154,7 +154,7 @@ def step_reward(sim, u: np.ndarray, u_prev: np.ndarray, prev_qq: np.ndarray, pre
         terms["sbc_nosol"] = (~sbc["feasible"]).astype(float)
         for k in ("effort", "smooth"):
             terms[k] = np.where(sbc["active"], 0.0, terms[k])
-    cost = sum(WEIGHTS[k] * v for k, v in terms.items())
+    cost = sum(weights[k] * v for k, v in terms.items())
     return -dt * cost, {k: float(np.mean(v)) for k, v in terms.items()}
 
 
@@ -192,6 +192,7 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
     opt = torch.optim.Adam([*actor.parameters(), log_std, *critic.parameters()], lr=p.lr)
     horizon = p.horizon_steps if max_steps is None else min(p.horizon_steps, max_steps)
     probe = SBCProbe(expert_config(cfg))
+    weights = {**WEIGHTS, **p.reward_weights}
     replay = Dataset(p.bc_replay_samples, seed=cfg.seed + 2) if p.bc_weight > 0 and p.bc_replay_samples > 0 else None
     sim = None
     history = []
@@ -242,7 +243,7 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
             u = (0.5 * (np.clip(a_np, -1.0, 1.0) + 1.0)).reshape(w, n, 4)
             prev_qq, prev_qo = sim.contacts.qq_collisions.copy(), sim.contacts.qo_collisions.copy()
             sim.step(u)
-            r, terms = step_reward(sim, u, u_prev, prev_qq, prev_qo, sbc)
+            r, terms = step_reward(sim, u, u_prev, prev_qq, prev_qo, sbc, weights)
             u_prev = u
             obs_buf[t], cobs_buf[t], act_buf[t] = obs, cobs, a_np
             logp_buf[t], val_buf[t], rew_buf[t] = logp.cpu().numpy(), v.cpu().numpy(), r.reshape(b)
