@@ -171,6 +171,21 @@ def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(repla
     assert anchored < 0.5 * loss0 and anchored < 0.8 * held_loss(plain)
 
 
+def test_ppo_anchor_replay_starts_from_stage_1_aggregate(tmp_path):
+    """With dagger then PPO in one run, the anchor's replay holds stage 1's samples plus the rollout's."""
+    from learn_hil.train.trainer import train
+
+    cfg = config_from_dict({"dagger": {"iterations": 1, "worlds": 1, "drones": 3, "sample_every": 2, "epochs": 1,
+                                       "batch_size": 128},
+                            "scenarios": {"weights": {"straight-line": 1.0}},
+                            "ppo": {"enabled": True, "iterations": 1, "worlds": 1, "drones": 3, "horizon_steps": 20,
+                                    "epochs": 1, "minibatch": 32, "bc_weight": 1.0, "bc_replay_samples": 100000}},
+                           "replay")
+    summary = train(cfg, tmp_path / "run", max_steps=30, evaluate=False)
+    stage1 = summary["dagger"][-1]["dataset"]
+    assert stage1 > 0 and summary["ppo"][0]["bc_replay"] == stage1 + 10 * 3  # every 2nd of 20 steps, 3 drones
+
+
 def test_step_reward_weights_override_by_name():
     """ppo.reward_weights: an overridden weight scales only its own term of the reward."""
     from learn_hil.sim.simulator import Simulator

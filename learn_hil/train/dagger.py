@@ -210,7 +210,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
     curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
     of each rollout (tests). `warm`: the actor is a
-    warm start whose normalisation stays frozen. Returns a summary."""
+    warm start whose normalisation stays frozen. Returns a summary (with the aggregate `dataset`)."""
     from learn_hil.policy.normalization import RunningNormalizer
     from learn_hil.train.config import expert_config
 
@@ -273,4 +273,4 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         history.append(record)
         if on_iteration is not None:
             on_iteration(record)
-    return {"history": history, "normalizer": normalizer.state_dict(), "samples": len(data)}
+    return {"history": history, "normalizer": normalizer.state_dict(), "samples": len(data), "dataset": data}

@@ -21,8 +21,9 @@ mean and the training expert's thrusts (the SBC of `expert`, the same one DAgger
 the rollout visited, with stage 1's encounter weights; drones on the floor weigh 0. On these student
 states this is DAgger carried on inside PPO: the policy gradient may move the actor only where it pays
 more than the imitation it gives up. With `ppo.bc_replay_samples` > 0 the anchor's minibatches come
-from a replay of the labelled states of all iterations so far (stage 1's `Dataset` window), so it
-holds the actor to the expert everywhere, not only on the last two seconds flown. `ppo.critic_warmup`
+from a replay of the labelled states of all iterations so far (stage 1's `Dataset` window, starting
+from stage 1's own aggregate), so it holds the actor to the expert everywhere, not only on the last
+two seconds flown. `ppo.critic_warmup`
 iterations first fit the fresh critic to the warm-started actor's returns with the actor and its
 log-std frozen.
 """
@@ -172,8 +173,9 @@ def gae(rewards: np.ndarray, values: np.ndarray, last_value: np.ndarray, gamma: 
 
 
 def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
-            max_steps: int | None = None) -> dict:
-    """Stage 2 fine-tuning of `actor` (in place). Returns {"history": [...], "critic": critic}."""
+            max_steps: int | None = None, stage1_data=None) -> dict:
+    """Stage 2 fine-tuning of `actor` (in place). `stage1_data`: stage 1's aggregate (a dagger `Dataset`),
+    the anchor's replay starts from it. Returns {"history": [...], "critic": critic}."""
     import torch
 
     from learn_hil.onboard.observation import build_observation
@@ -193,7 +195,10 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
     horizon = p.horizon_steps if max_steps is None else min(p.horizon_steps, max_steps)
     probe = SBCProbe(expert_config(cfg))
     weights = {**WEIGHTS, **p.reward_weights}
-    replay = Dataset(p.bc_replay_samples, seed=cfg.seed + 2) if p.bc_weight > 0 and p.bc_replay_samples > 0 else None
+    replay = None
+    if p.bc_weight > 0 and p.bc_replay_samples > 0:
+        replay = Dataset(p.bc_replay_samples, seed=cfg.seed + 2) if stage1_data is None else stage1_data
+        replay.max_samples = p.bc_replay_samples
     sim = None
     history = []
     sc = cfg.scenarios

@@ -158,7 +158,8 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
         def on_ppo_iteration(record: dict) -> None:
             checkpoint_and_eval(record, f"ppo_{record['iteration']:03d}", record["iteration"] == cfg.ppo.iterations - 1)
 
-        summary["ppo"] = run_ppo(cfg, actor, device=device, on_iteration=on_ppo_iteration, max_steps=max_steps)["history"]
+        summary["ppo"] = run_ppo(cfg, actor, device=device, on_iteration=on_ppo_iteration, max_steps=max_steps,
+                                 stage1_data=stage1["dataset"])["history"]
     if best["path"] is None:  # evaluation off: the last checkpoint is the result
         last = sorted(out.glob("*_[0-9][0-9][0-9].pt"))[-1]
         best.update(path=str(last))
