@@ -41,6 +41,23 @@ def test_shipped_checkpoint_records_its_training_config_and_is_small():
     assert (ROOT / "learn_hil" / "policies" / "default_train.yaml").is_file()
 
 
+@pytest.mark.parametrize("config", sorted((ROOT / "learn_hil" / "policies").glob("*_train.yaml")), ids=lambda p: p.name)
+def test_every_committed_training_config_loads_and_its_warm_start_is_committed(config):
+    """Each recipe in learn_hil/policies/ rebuilds from committed inputs: it loads, and its init_checkpoint
+    is a committed file whose hash is the pinned init_checkpoint_hash (replacing default.pt breaks the
+    recipes that start from it, which this names)."""
+    from learn_hil.policy.checkpoint import load_checkpoint
+    from learn_hil.train.config import load_config, resolve_init_checkpoint
+
+    cfg = load_config(config)
+    if cfg.init_checkpoint is None:
+        return
+    path = Path(resolve_init_checkpoint(cfg))
+    assert path.is_file() and path.parent == config.parent, f"{config.name}: {path} is not in learn_hil/policies/"
+    assert cfg.init_checkpoint_hash is not None, f"{config.name}: pin init_checkpoint_hash"
+    assert load_checkpoint(path)[1]["hash"] == cfg.init_checkpoint_hash, f"{config.name}: {path.name} hash changed"
+
+
 @pytest.mark.parametrize("which", ["shipped", "fresh"])
 def test_shipped_policy_hovers_in_hover_yaml_within_10_cm_and_a_fresh_one_does_not(which):
     from learn_hil.mission import load_mission
