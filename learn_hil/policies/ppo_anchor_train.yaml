@@ -6,7 +6,8 @@
 # Result (2026-12-13, 80 iterations, 8 min on one core): no collapse, but no gain. 50 held-out Swap Goal trials:
 # ppo_079 0.680, the mean weights of ppo_040..079 0.675 (shipped 0.703). Selection hover error 0.023 -> 0.044-0.071 m.
 # With bc_weight 20 or 100 on the current rollout only, or 20 with the replay, Straight Line fell from 0.98 to
-# 0.90 (6 selection worlds) within 20 iterations - not shipped.
+# 0.90 (6 selection worlds) within 20 iterations; starting the replay from a 240k-sample stage-1 aggregate, the dip
+# remains and ppo_079 flies 0.625; charging collisions 100 (ppo.reward_weights) drifted the hover to 0.12 m - not shipped.
 seed: 21
 device: cpu
 hidden: 32
