@@ -120,7 +120,7 @@ def test_tof_view_keeps_only_obstacles_a_sensor_sees():
     assert turned[0, 0, 1] and not turned[0, 0, 0]
 
 
-def test_tof_view_expert_flies_the_straight_line_benchmark():
+def test_tof_view_and_radio_view_experts_fly_the_straight_line_benchmark():
     from learn_hil.control.sbc import SBCConfig
     from learn_hil.control.sbc_controller import SBCController
     from learn_hil.sim.runner import run_closed_loop
@@ -129,6 +129,9 @@ def test_tof_view_expert_flies_the_straight_line_benchmark():
     missions = [make_scenario("straight-line", 8, seed=100000 + k) for k in range(2)]
     res = run_closed_loop(missions, SBCController(SBCConfig(tof_view_only=True)), seed=100000,
                           with_traversability=False)
+    assert res.metrics["quad_success"] >= 0.8 and res.metrics["qq_collision"] == 0.0
+    both = SBCController(SBCConfig(tof_view_only=True, radio_view_only=True))
+    res = run_closed_loop(missions, both, seed=100000, with_traversability=False)
     assert res.metrics["quad_success"] >= 0.8 and res.metrics["qq_collision"] == 0.0
 
 
@@ -171,3 +174,43 @@ def test_single_drone_sbc_honours_the_same_tracking_cap():
     capped = SingleDroneSBC((8.0, 8.0, 3.0), config=SBCConfig(max_tracking_error_m=0.2)).safe_acceleration(pos, vel, goal)
     assert capped[2] < 0.2 * 4.5 + 1e-6 < free[2]
 
+
+
+def test_radio_neighbors_are_the_radio_tables_dp_dv_placed_at_the_drone():
+    from learn_hil.control.sbc import radio_neighbors
+    from learn_hil.onboard import layout
+
+    pos = np.array([[[0.0, 0.0, 1.0], [1.0, 0.0, 1.0]]])
+    vel = np.array([[[0.1, 0.0, 0.0], [0.0, 0.2, 0.0]]])
+    obs = np.zeros((1, 2, layout.NEIGHBOR_DIM))
+    obs[0, 0, 0:6] = [0.9, 0.1, 0.0, -0.1, 0.3, 0.0]  # drone 0 heard one neighbor (a stale dp), one slot empty
+    obs[0, 0, 6:9] = layout.NEIGHBOR_PLACEHOLDER_DP_M
+    obs[0, 1, 0:6] = [2.5, 0.0, 0.0, 0.0, 0.0, 0.0]  # drone 1: beyond the 2 m sensing range
+    obs[0, 1, 6:9] = layout.NEIGHBOR_PLACEHOLDER_DP_M
+    nbr_pos, nbr_vel, mask = radio_neighbors(pos, vel, obs, SBCConfig())
+    assert mask.tolist() == [[[True, False], [False, False]]]
+    np.testing.assert_allclose(nbr_pos[0, 0, 0], [0.9, 0.1, 1.0])
+    np.testing.assert_allclose(nbr_vel[0, 0, 0], [0.0, 0.3, 0.0])
+
+
+def test_radio_view_neighbors_are_the_true_ones_on_a_perfect_radio_and_none_when_ablated():
+    """On a radio at 100 Hz (no loss, no latency, no noise) the radio-view neighbors are the true nearest
+    ones, one broadcast old; with the neighbors ablated there are none."""
+    from learn_hil.control.sbc import nearest_neighbors, radio_neighbors
+    from learn_hil.sim.radio import RadioConfig
+    from learn_hil.sim.simulator import Simulator
+    from learn_hil.sim.world import make_scenario
+
+    missions = make_scenario("swap-goal", 4, seed=3)
+    sim = Simulator(missions, seed=0, noise=False, radio=RadioConfig(rate_hz=100.0))
+    hover = np.full(sim.pos.shape[:2] + (4,), 0.5)
+    for _ in range(3):
+        sim.step(hover)
+    cfg = SBCConfig(radio_view_only=True)
+    r_pos, r_vel, r_mask = radio_neighbors(sim.pos, sim.vel, sim.neighbor_obs, cfg)
+    t_pos, t_vel, t_mask = nearest_neighbors(sim.pos, sim.vel, cfg)
+    assert r_mask.any() and (r_mask == t_mask).all()
+    np.testing.assert_allclose(r_pos[r_mask], t_pos[t_mask], atol=0.02)  # one control step of broadcast age
+    blind = Simulator(missions, seed=0, noise=False, radio=RadioConfig(ablate_neighbors=True))
+    blind.step(hover)
+    assert not radio_neighbors(blind.pos, blind.vel, blind.neighbor_obs, cfg)[2].any()

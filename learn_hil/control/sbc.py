@@ -79,6 +79,10 @@ class SBCConfig:
     # (the cylinder's angular extent overlaps a sensor's 45 deg field of view, surface within the
     # 2 m range), so the expert reacts to what the student's observation contains
     tof_view_only: bool = False
+    # radio-aware expert (training): the neighbors are those of the drone's radio table, as the student's
+    # observation holds them ([dp, dv] of the 2 nearest heard, stale between broadcasts, lost packets
+    # missing), not the true state of the nearest drones (needs neighbor_k <= 2)
+    radio_view_only: bool = False
     # tracking pull (training): the position error of the tracking PD is capped at this norm, so a
     # drone held back behind an obstacle is not pulled into it ever harder as its reference runs
     # on (None: uncapped, the reference behaviour)
@@ -200,6 +204,27 @@ def nearest_neighbors(
     nbr_pos[..., :kk, :] = pos_m[w, idx]
     nbr_vel[..., :kk, :] = vel_mps[w, idx]
     mask[..., :kk] = near <= config.sensing_range_m
+    return nbr_pos, nbr_vel, mask
+
+
+def radio_neighbors(
+    pos_m: np.ndarray, vel_mps: np.ndarray, neighbor_obs: np.ndarray, config: SBCConfig
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The neighbors as the drone's radio reports them: neighbor_obs (W, N, 12) in the onboard layout
+    ([dp, dv] neighbor - self of the 2 nearest heard; the placeholder dp when missing), placed relative
+    to the drone's own pos, vel (W, N, 3) -> nbr_pos, nbr_vel (W, N, K, 3), mask (W, N, K), as
+    `nearest_neighbors` returns them; a neighbor further than `sensing_range_m` is masked out."""
+    from learn_hil.onboard import layout
+
+    k, slots = config.neighbor_k, layout.NEIGHBOR_K
+    if k > slots:
+        raise ValueError(f"radio_view_only: neighbor_k {k} > the {slots} neighbors the radio observation holds")
+    obs = np.asarray(neighbor_obs, float).reshape(pos_m.shape[:2] + (slots, layout.NEIGHBOR_FEATURES))[..., :k, :]
+    dp, dv = obs[..., 0:3], obs[..., 3:6]
+    missing = np.all(np.abs(dp - np.asarray(layout.NEIGHBOR_PLACEHOLDER_DP_M)) < 1e-6, axis=-1)
+    mask = ~missing & (np.linalg.norm(dp, axis=-1) <= config.sensing_range_m)
+    nbr_pos = np.where(mask[..., None], pos_m[:, :, None, :] + dp, 1e3)
+    nbr_vel = np.where(mask[..., None], vel_mps[:, :, None, :] + dv, 0.0)
     return nbr_pos, nbr_vel, mask
 
 

@@ -21,6 +21,7 @@ from learn_hil.control.sbc import (
     in_tof_view,
     nearest_neighbors,
     nearest_obstacles,
+    radio_neighbors,
 )
 from learn_hil.control.tracking import (
     KD_VEL_PER_S,
@@ -102,7 +103,10 @@ class SBCController:
         w, n = sim.pos.shape[:2]
         a_des = tracking_acceleration(sim.pos, sim.vel, sim.goal, kp_per_s2=self.kp_per_s2, kd_per_s=self.kd_per_s,
                                       max_error_m=self.config.max_tracking_error_m)
-        nbr_pos, nbr_vel, nbr_mask = nearest_neighbors(sim.pos, sim.vel, self.config)
+        if self.config.radio_view_only:
+            nbr_pos, nbr_vel, nbr_mask = radio_neighbors(sim.pos, sim.vel, sim.neighbor_obs, self.config)
+        else:
+            nbr_pos, nbr_vel, nbr_mask = nearest_neighbors(sim.pos, sim.vel, self.config)
         obs_xy, obs_r, obs_mask = nearest_obstacles(sim.pos, *sim_obstacle_arrays(sim), self.config)
         if self.config.tof_view_only:
             yaw = np.arctan2(sim.rot[..., 1, 0], sim.rot[..., 0, 0])
