@@ -187,7 +187,7 @@ def test_radio_neighbors_are_the_radio_tables_dp_dv_placed_at_the_drone():
     obs[0, 0, 6:9] = layout.NEIGHBOR_PLACEHOLDER_DP_M
     obs[0, 1, 0:6] = [2.5, 0.0, 0.0, 0.0, 0.0, 0.0]  # drone 1: beyond the 2 m sensing range
     obs[0, 1, 6:9] = layout.NEIGHBOR_PLACEHOLDER_DP_M
-    nbr_pos, nbr_vel, mask = radio_neighbors(pos, vel, obs, SBCConfig())
+    nbr_pos, nbr_vel, mask = radio_neighbors(pos, vel, obs, np.array([[1, 1]]), SBCConfig())
     assert mask.tolist() == [[[True, False], [False, False]]]
     np.testing.assert_allclose(nbr_pos[0, 0, 0], [0.9, 0.1, 1.0])
     np.testing.assert_allclose(nbr_vel[0, 0, 0], [0.0, 0.3, 0.0])
@@ -207,10 +207,10 @@ def test_radio_view_neighbors_are_the_true_ones_on_a_perfect_radio_and_none_when
     for _ in range(3):
         sim.step(hover)
     cfg = SBCConfig(radio_view_only=True)
-    r_pos, r_vel, r_mask = radio_neighbors(sim.pos, sim.vel, sim.neighbor_obs, cfg)
+    r_pos, r_vel, r_mask = radio_neighbors(sim.pos, sim.vel, sim.neighbor_obs, sim.neighbor_count, cfg)
     t_pos, t_vel, t_mask = nearest_neighbors(sim.pos, sim.vel, cfg)
     assert r_mask.any() and (r_mask == t_mask).all()
     np.testing.assert_allclose(r_pos[r_mask], t_pos[t_mask], atol=0.02)  # one control step of broadcast age
     blind = Simulator(missions, seed=0, noise=False, radio=RadioConfig(ablate_neighbors=True))
     blind.step(hover)
-    assert not radio_neighbors(blind.pos, blind.vel, blind.neighbor_obs, cfg)[2].any()
+    assert not radio_neighbors(blind.pos, blind.vel, blind.neighbor_obs, blind.neighbor_count, cfg)[2].any()

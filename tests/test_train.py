@@ -220,6 +220,22 @@ def test_sdf_grid_sees_obstacle():
     assert critic_observation(sim).shape == (1, 1, 39)
 
 
+def test_dataset_take_gathers_the_rows_of_arrays():
+    """Dataset.take(idx) equals arrays()[idx] across recent chunks and the reservoir, in any index order."""
+    from learn_hil.train.dagger import Dataset
+
+    data = Dataset(max_samples=100, reservoir=30, seed=0)
+    rng = np.random.default_rng(3)
+    for k in range(6):
+        data.add(rng.random((40, 62), dtype=np.float32) + k, rng.random((40, 4), dtype=np.float32) - k)
+    obs, tgt = data.arrays()
+    idx = rng.integers(0, len(data), 500)
+    got_obs, got_tgt = data.take(idx)
+    assert data.res_obs is not None and len(data.obs) > 1  # both kinds of chunk are sampled
+    np.testing.assert_array_equal(got_obs, obs[idx])
+    np.testing.assert_array_equal(got_tgt, tgt[idx])
+
+
 def test_dataset_window_and_reservoir_bounded():
     from learn_hil.train.dagger import Dataset
 
@@ -329,11 +345,10 @@ def test_tilt_weight_weighs_the_roll_and_pitch_modes_of_the_rotor_error():
         config_from_dict({"dagger": {"tilt_weight": 0.0}}, "t.yaml")
 
 
-def test_warm_run_averages_its_late_iterations(tmp_path):
-    """dagger.average_from: out/average.pt holds the mean weights of the named iterations' checkpoints."""
-    import torch
-
-    from learn_hil.policy.checkpoint import fresh_actor, load_checkpoint, policy_hash, save_checkpoint
+def _warm_averaged_run(tmp_path, dagger_extra: str) -> dict:
+    """A 3-iteration warm-started run (init.pt: a fresh actor with a fitted-looking normalisation)
+    averaging iterations 1-2 into tmp_path/run/average.pt; `dagger_extra`: more dagger keys."""
+    from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
     from learn_hil.train.trainer import train
 
     init = fresh_actor(seed=6)
@@ -341,10 +356,19 @@ def test_warm_run_averages_its_late_iterations(tmp_path):
     save_checkpoint(tmp_path / "init.pt", init)
     cfg_path = tmp_path / "avg.yaml"
     cfg_path.write_text("seed: 2\ninit_checkpoint: init.pt\n"
-                        "dagger: {iterations: 3, worlds: 1, drones: 3, sample_every: 2, epochs: 1, batch_size: 128,\n"
-                        "         beta0: 0.5, average_from: 1}\n"
+                        "dagger: {iterations: 3, worlds: 1, drones: 3, sample_every: 2, batch_size: 128,\n"
+                        f"         beta0: 0.5, average_from: 1, {dagger_extra}}}\n"
                         "scenarios: {weights: {straight-line: 1.0}}\n")
-    summary = train(load_config(cfg_path), tmp_path / "run", max_steps=30, evaluate=False)
+    return train(load_config(cfg_path), tmp_path / "run", max_steps=30, evaluate=False)
+
+
+def test_warm_run_averages_its_late_iterations(tmp_path):
+    """dagger.average_from: out/average.pt holds the mean weights of the named iterations' checkpoints."""
+    import torch
+
+    from learn_hil.policy.checkpoint import load_checkpoint, policy_hash
+
+    summary = _warm_averaged_run(tmp_path, "epochs: 1")
     avg, meta = load_checkpoint(tmp_path / "run" / "average.pt")
     assert meta["averaged_iterations"] == [1, 2] and meta["init_checkpoint"] == "init.pt"
     assert summary["average"]["hash"] == meta["hash"] == policy_hash(avg)
@@ -359,19 +383,11 @@ def test_epoch_averaging_takes_every_fitting_epoch(tmp_path):
     (out/epochs/); an iteration's last epoch is its checkpoint."""
     import torch
 
-    from learn_hil.policy.checkpoint import fresh_actor, load_checkpoint, policy_hash, save_checkpoint
-    from learn_hil.train.trainer import epoch_path, train
+    from learn_hil.policy.checkpoint import load_checkpoint, policy_hash
+    from learn_hil.train.trainer import epoch_path
 
-    init = fresh_actor(seed=6)
-    init.set_normalization(np.zeros(62, np.float32), np.full(62, 0.9, np.float32))
-    save_checkpoint(tmp_path / "init.pt", init)
-    cfg_path = tmp_path / "avg.yaml"
-    cfg_path.write_text("seed: 2\ninit_checkpoint: init.pt\n"
-                        "dagger: {iterations: 3, worlds: 1, drones: 3, sample_every: 2, epochs: 2, batch_size: 128,\n"
-                        "         beta0: 0.5, average_from: 1, average_epochs: true}\n"
-                        "scenarios: {weights: {straight-line: 1.0}}\n")
     run = tmp_path / "run"
-    summary = train(load_config(cfg_path), run, max_steps=30, evaluate=False)
+    summary = _warm_averaged_run(tmp_path, "epochs: 2, average_epochs: true")
     assert sorted(p.name for p in (run / "epochs").iterdir()) == [
         f"dagger_00{i}_e0{e}.pt" for i in (1, 2) for e in (0, 1)]
     snaps = [load_checkpoint(epoch_path(run, i, e))[0] for i in (1, 2) for e in (0, 1)]

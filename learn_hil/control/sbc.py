@@ -208,21 +208,21 @@ def nearest_neighbors(
 
 
 def radio_neighbors(
-    pos_m: np.ndarray, vel_mps: np.ndarray, neighbor_obs: np.ndarray, config: SBCConfig
+    pos_m: np.ndarray, vel_mps: np.ndarray, neighbor_obs: np.ndarray, neighbor_count: np.ndarray, config: SBCConfig
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The neighbors as the drone's radio reports them: neighbor_obs (W, N, 12) in the onboard layout
-    ([dp, dv] neighbor - self of the 2 nearest heard; the placeholder dp when missing), placed relative
-    to the drone's own pos, vel (W, N, 3) -> nbr_pos, nbr_vel (W, N, K, 3), mask (W, N, K), as
-    `nearest_neighbors` returns them; a neighbor further than `sensing_range_m` is masked out."""
+    ([dp, dv] neighbor - self of the nearest heard, real ones first) and neighbor_count (W, N) of the
+    real ones, placed relative to the drone's own pos, vel (W, N, 3) -> nbr_pos, nbr_vel (W, N, K, 3),
+    mask (W, N, K), as `nearest_neighbors` returns them; one further than `sensing_range_m` is masked out."""
     from learn_hil.onboard import layout
 
-    k, slots = config.neighbor_k, layout.NEIGHBOR_K
-    if k > slots:
-        raise ValueError(f"radio_view_only: neighbor_k {k} > the {slots} neighbors the radio observation holds")
-    obs = np.asarray(neighbor_obs, float).reshape(pos_m.shape[:2] + (slots, layout.NEIGHBOR_FEATURES))[..., :k, :]
-    dp, dv = obs[..., 0:3], obs[..., 3:6]
-    missing = np.all(np.abs(dp - np.asarray(layout.NEIGHBOR_PLACEHOLDER_DP_M)) < 1e-6, axis=-1)
-    mask = ~missing & (np.linalg.norm(dp, axis=-1) <= config.sensing_range_m)
+    k = config.neighbor_k
+    if k > layout.NEIGHBOR_K:
+        raise ValueError(f"radio_view_only: neighbor_k {k} > the {layout.NEIGHBOR_K} neighbors the radio observation "
+                         "holds")
+    obs = np.asarray(neighbor_obs, float).reshape(pos_m.shape[:2] + (layout.NEIGHBOR_K, layout.NEIGHBOR_FEATURES))
+    dp, dv = obs[..., :k, 0:3], obs[..., :k, 3:6]
+    mask = (np.arange(k) < np.asarray(neighbor_count)[..., None]) & (np.linalg.norm(dp, axis=-1) <= config.sensing_range_m)
     nbr_pos = np.where(mask[..., None], pos_m[:, :, None, :] + dp, 1e3)
     nbr_vel = np.where(mask[..., None], vel_mps[:, :, None, :] + dv, 0.0)
     return nbr_pos, nbr_vel, mask
@@ -320,6 +320,8 @@ class SafetyFilter:
         self._direction = np.zeros((self.n_drones, 3))
         self.blocked_steps = 0  # drone-steps with the deadlock bias on
         self.min_h = np.full(self.n_drones, np.inf)  # smallest active barrier value seen
+        self.last_h_min = np.full(self.n_drones, np.inf)
+        self.last_a_des = np.zeros((self.n_drones, 3))  # the acceleration asked of the last QP
         self.steps = 0
 
     def filter(
@@ -360,7 +362,9 @@ class SafetyFilter:
         rows = self.config.neighbor_k + self.config.max_obstacles  # neighbors and obstacles
         self._binding = np.zeros_like(active)
         self._binding[:, :rows] = active[:, :rows] & (np.einsum("bmi,bi->bm", g[:, :rows], a) - b[:, :rows] > -self.config.binding_tol_mps2)
-        self.min_h = np.minimum(self.min_h, np.min(np.where(active, h, np.inf), axis=1))
+        self.last_a_des = a_des
+        self.last_h_min = np.min(np.where(active, h, np.inf), axis=1)  # smallest active barrier value now
+        self.min_h = np.minimum(self.min_h, self.last_h_min)
         self.steps += 1
         return a
 

@@ -104,7 +104,8 @@ class SBCController:
         a_des = tracking_acceleration(sim.pos, sim.vel, sim.goal, kp_per_s2=self.kp_per_s2, kd_per_s=self.kd_per_s,
                                       max_error_m=self.config.max_tracking_error_m)
         if self.config.radio_view_only:
-            nbr_pos, nbr_vel, nbr_mask = radio_neighbors(sim.pos, sim.vel, sim.neighbor_obs, self.config)
+            nbr_pos, nbr_vel, nbr_mask = radio_neighbors(sim.pos, sim.vel, sim.neighbor_obs, sim.neighbor_count,
+                                                         self.config)
         else:
             nbr_pos, nbr_vel, nbr_mask = nearest_neighbors(sim.pos, sim.vel, self.config)
         obs_xy, obs_r, obs_mask = nearest_obstacles(sim.pos, *sim_obstacle_arrays(sim), self.config)

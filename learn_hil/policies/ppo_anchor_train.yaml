@@ -8,6 +8,9 @@
 # With bc_weight 20 or 100 on the current rollout only, or 20 with the replay, Straight Line fell from 0.98 to
 # 0.90 (6 selection worlds) within 20 iterations; starting the replay from a 240k-sample stage-1 aggregate, the dip
 # remains and ppo_079 flies 0.625; charging collisions 100 (ppo.reward_weights) drifted the hover to 0.12 m - not shipped.
+# These runs predate the review that made the SBC probe read the expert's own QP: their SBC reward terms took
+# h_min over every obstacle, also those this ToF-view expert ignores, so a rerun now differs (the default
+# expert's probe is unchanged, bit for bit).
 seed: 21
 device: cpu
 hidden: 32

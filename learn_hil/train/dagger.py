@@ -149,12 +149,30 @@ class Dataset:
     def __len__(self) -> int:
         return self.recent + (0 if self.res_obs is None else len(self.res_obs))
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+    def _chunks(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
         obs, tgt = list(self.obs), list(self.target)
         if self.res_obs is not None and len(self.res_obs):
             obs.append(self.res_obs)
             tgt.append(self.res_target)
+        return obs, tgt
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """All samples, the recent chunks in order and then the reservoir."""
+        obs, tgt = self._chunks()
         return np.concatenate(obs), np.concatenate(tgt)
+
+    def take(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The samples at indices `idx` (M,) of `arrays()`, gathered without concatenating everything."""
+        obs, tgt = self._chunks()
+        starts = np.cumsum([0] + [len(o) for o in obs])
+        chunk = np.searchsorted(starts, idx, side="right") - 1
+        out_obs = np.empty((len(idx), obs[0].shape[1]), obs[0].dtype)
+        out_tgt = np.empty((len(idx), tgt[0].shape[1]), tgt[0].dtype)
+        for c in np.unique(chunk):
+            sel = chunk == c
+            out_obs[sel] = obs[c][idx[sel] - starts[c]]
+            out_tgt[sel] = tgt[c][idx[sel] - starts[c]]
+        return out_obs, out_tgt
 
 
 def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: int, lr: float,
@@ -209,8 +227,8 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
                warm: bool = False, on_epoch: Callable[[int, int], None] | None = None) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
     curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
-    of each rollout (tests). `warm`: the actor is a
-    warm start whose normalisation stays frozen. Returns a summary (with the aggregate `dataset`)."""
+    of each rollout (tests). `warm`: the actor is a warm start whose normalisation stays frozen.
+    Returns a summary (with the aggregate `dataset`)."""
     from learn_hil.policy.normalization import RunningNormalizer
     from learn_hil.train.config import expert_config
 

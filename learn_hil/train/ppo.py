@@ -10,7 +10,8 @@ Reward per drone and control step (facts, Reward): r = -dt * sum of weighted cos
     body rate |omega| (0.2), crash (1), low altitude z < 0.2 m (1), new quad collision (5),
     new obstacle collision (5), obstacle proximity 0.05 / max(d, 0.01) when d < 0.05 m, smoothness
     |u_t - u_{t-1}| (4).
-`ppo.reward_weights` overrides these weights by name. Stage 2 (from iteration `sbc_stage_after`) adds the SBC-guided terms, computed by the privileged
+`ppo.reward_weights` overrides these weights by name.
+Stage 2 (from iteration `sbc_stage_after`) adds the SBC-guided terms, computed by the privileged
 SBC on the same state: thrust disagreement |u - u_sbc| scaled by exp(-h_min / 0.5) (h_min the
 smallest active barrier value, floored at 0: close to the boundary counts more) (w 1), boundary proximity
 exp(-h_min / 0.1) (w 0.5), no QP solution (w 1); while the filter is active (its safe
@@ -23,9 +24,8 @@ states this is DAgger carried on inside PPO: the policy gradient may move the ac
 more than the imitation it gives up. With `ppo.bc_replay_samples` > 0 the anchor's minibatches come
 from a replay of the labelled states of all iterations so far (stage 1's `Dataset` window, starting
 from stage 1's own aggregate), so it holds the actor to the expert everywhere, not only on the last
-two seconds flown. `ppo.critic_warmup`
-iterations first fit the fresh critic to the warm-started actor's returns with the actor and its
-log-std frozen.
+two seconds flown. `ppo.critic_warmup` iterations first fit the fresh critic to the warm-started
+actor's returns with the actor and its log-std frozen.
 """
 
 from __future__ import annotations
@@ -90,9 +90,9 @@ def critic_observation(sim) -> np.ndarray:
 
 
 class SBCProbe:
-    """The privileged SBC evaluated on the current state, keeping what the reward needs:
-    thrusts u_sbc (W, N, 4), smallest active barrier value h_min (W, N), filter active (W, N),
-    QP feasible (W, N)."""
+    """The training expert (an SBC with privileged state) evaluated on the current state, keeping what
+    the reward needs from the QP it just solved: thrusts u_sbc (W, N, 4), smallest active barrier value
+    h_min (W, N), filter active (W, N), QP feasible (W, N)."""
 
     def __init__(self, config=None):
         from learn_hil.control import SBCController
@@ -103,28 +103,13 @@ class SBCProbe:
         self.sbc.reset(sim)
 
     def __call__(self, sim) -> dict:
-        from learn_hil.control.sbc import all_rows, nearest_neighbors, nearest_obstacles
-        from learn_hil.control.sbc_controller import sim_obstacle_arrays
-        from learn_hil.control.tracking import tracking_acceleration
-
-        c = self.sbc
         w, n = sim.shape
-        u = c.act(sim)
-        a_des = tracking_acceleration(sim.pos, sim.vel, sim.goal, kp_per_s2=c.kp_per_s2, kd_per_s=c.kd_per_s)
-        nbr_pos, nbr_vel, nbr_mask = nearest_neighbors(sim.pos, sim.vel, c.config)
-        obs_xy, obs_r, obs_mask = nearest_obstacles(sim.pos, *sim_obstacle_arrays(sim), c.config)
-        room = np.repeat(sim.room_size_m, n, axis=0)
-        flat = w * n
-        g, b, h, active = all_rows(sim.pos.reshape(flat, 3), sim.vel.reshape(flat, 3), nbr_pos.reshape(flat, -1, 3),
-                                   nbr_vel.reshape(flat, -1, 3), nbr_mask.reshape(flat, -1),
-                                   obs_xy.reshape(flat, -1, 2), obs_r.reshape(flat, -1), obs_mask.reshape(flat, -1),
-                                   room, c.config)
-        h_min = np.min(np.where(active, h, np.inf), axis=1)
-        a_safe = c.filter.last_safe
-        filt_active = np.linalg.norm(a_safe - np.clip(a_des.reshape(flat, 3), -c.config.alpha_max_mps2,
-                                                      c.config.alpha_max_mps2), axis=1) > 1e-3
-        return {"u": u, "h_min": np.clip(h_min, 0.0, 10.0).reshape(w, n), "active": filt_active.reshape(w, n),
-                "feasible": c.filter.last_feasible.reshape(w, n).copy()}
+        u = self.sbc.act(sim)
+        f = self.sbc.filter
+        amax = self.sbc.config.alpha_max_mps2
+        filt_active = np.linalg.norm(f.last_safe - np.clip(f.last_a_des, -amax, amax), axis=1) > 1e-3
+        return {"u": u, "h_min": np.clip(f.last_h_min, 0.0, 10.0).reshape(w, n), "active": filt_active.reshape(w, n),
+                "feasible": f.last_feasible.reshape(w, n).copy()}
 
 
 def step_reward(sim, u: np.ndarray, u_prev: np.ndarray, prev_qq: np.ndarray, prev_qo: np.ndarray,
@@ -270,10 +255,6 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
             every = slice(None, None, cfg.dagger.sample_every)
             keep = up_buf[every].reshape(-1)
             replay.add(obs_buf[every].reshape(-1, layout.OBS_DIM)[keep], tgt_buf[every].reshape(-1, 4)[keep])
-            r_obs, r_tgt = replay.arrays()
-            r_w = sample_weights(r_obs, cfg.dagger)
-            replay_t = [torch.from_numpy(x).to(device) for x in
-                        (r_obs, r_tgt, np.ones(len(r_obs), np.float32) if r_w is None else r_w)]
         actor.train()
         log_std.requires_grad_(not warmup)
         pl = vl = bl = 0.0
@@ -296,9 +277,11 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
                     if p.bc_weight > 0:
                         bc_mean, bc_tgt, bc_wt = mean, tg_, bw_  # this rollout's minibatch
                         if replay is not None:  # or a minibatch of the replay
-                            r_idx = torch.from_numpy(rng.integers(0, len(replay_t[0]), len(idx))).to(device)
-                            r_obs_, bc_tgt, bc_wt = (x[r_idx] for x in replay_t)
-                            bc_mean, _ = actor(r_obs_)
+                            r_obs, r_tgt = replay.take(rng.integers(0, len(replay), len(idx)))
+                            r_w = sample_weights(r_obs, cfg.dagger)
+                            bc_mean, _ = actor(torch.from_numpy(r_obs).to(device))
+                            bc_tgt = torch.from_numpy(r_tgt).to(device)
+                            bc_wt = None if r_w is None else torch.from_numpy(r_w).to(device)
                         bc = imitation_loss(bc_mean, bc_tgt, cfg.dagger.loss, weight=bc_wt,
                                             tilt_weight=cfg.dagger.tilt_weight)
                         loss = loss + p.bc_weight * bc
