@@ -3,7 +3,7 @@
 #   learn-hil train learn_hil/policies/clip_train.yaml --out /work/train_clipA
 # Result (2026-12-13, 14 iterations, 15 min on one core; weights of iterations 7-13 averaged, average.pt) on 50
 # held-out trials: Swap Goal 0.625; with seed 12 Swap Goal 0.680, Straight Line 0.948 - not shipped. The same
-# with 10 epochs per iteration at a higher learning rate is default_train.yaml (shipped).
+# with 10 epochs per iteration at a higher learning rate is clip10_train.yaml (shipped as 8ecaca8f).
 seed: 11
 device: cpu
 hidden: 32

@@ -1,5 +1,5 @@
 # Leg 5 of the warm-start chain stage1_train.yaml -> round2_train.yaml -> round3_train.yaml -> cap1_train.yaml
-# -> this file -> default_train.yaml (see default_eval.md); the shipped default from 2026-12-13 to the next
+# -> this file -> clip10_train.yaml (see default_eval.md); the shipped default from 2026-12-13 to the next
 # session (hash 7820f6bf, committed as contact_cap1_7820f6bf.pt):
 #   learn-hil train learn_hil/policies/contact_cap1_train.yaml --out /work/train_contact2
 # continues from cap1_662f8b4b.pt (iteration 9 of cap1_train.yaml) with the same expert (perception-aware,

@@ -1,17 +1,17 @@
-# The recipe of the shipped policy learn_hil/policies/default.pt: the sixth leg of the warm-start chain
-# stage1_train.yaml -> round2_train.yaml -> round3_train.yaml -> cap1_train.yaml -> contact_cap1_train.yaml ->
-# this file (see default_eval.md):
-#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_fitA
-# continues from contact_cap1_7820f6bf.pt with the same expert and loss weights, on the observation whose
-# position error is capped at 1 m (layout.GOAL_POS_ERROR_CLIP_M, the expert's tracking-pull cap), fitting
-# 10 epochs per iteration at a learning rate of 1e-3 -> 1e-4 (was 4 epochs at 3e-4 -> 5e-5); the weights of
-# iterations 7-13 are averaged (dagger.average_from) into average.pt -> default.pt. 14 iterations, 26 min on
-# one core (two runs sharing the 2 cores).
-seed: 13
+# The recipe of the shipped policy learn_hil/policies/default.pt (hash c25874de): the third leg of the
+# faster-and-wider expert, the chain contact_cap1_train.yaml (7820f6bf) -> gm1_train.yaml (gm1_13023d03.pt) ->
+# gm1leg2_train.yaml (gm1leg2_4a416b28.pt) -> this file (see default_eval.md):
+#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_gm1leg3s15
+# The 8ecaca8f recipe (clip10_train.yaml) with a training expert of class-K gain 1.0 (reference 0.2) that keeps
+# 8 cm from obstacle surfaces (reference 5 cm, 4 mm more than the collision radius); the expert alone flies
+# Swap Goal 0.994 (20 trials; the reference-gain ToF-view expert 0.969, incomplete 0.20). The weights of
+# iterations 7-13 are averaged (dagger.average_from) into average.pt -> default.pt. 14 iterations, 22 min on one
+# core (two runs sharing the 2 cores). The same leg with seed 16 (gm1leg3s16_train.yaml): Swap Goal 0.812.
+seed: 15
 device: cpu
 hidden: 32
-init_checkpoint: contact_cap1_7820f6bf.pt
-init_checkpoint_hash: 7820f6bf
+init_checkpoint: gm1leg2_4a416b28.pt
+init_checkpoint_hash: 4a416b28
 dagger:
   iterations: 14
   worlds: 16
@@ -62,5 +62,7 @@ evaluation:
 expert:
   tof_view_only: true  # the expert avoids only the obstacles the ToF sectors see now
   max_tracking_error_m: 1.0
+  class_k_gain: 1.0  # the barrier's class-K gain (reference 0.2)
+  obstacle_margin_m: 0.08  # distance kept from obstacle surfaces (reference 0.05)
 ppo:
   enabled: false

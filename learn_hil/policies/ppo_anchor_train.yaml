@@ -1,10 +1,10 @@
 # Stage 2 experiment: PPO with the SBC-guided reward, anchored to the training expert (ppo.bc_weight 1000 on a
 # replay of the last 900k labelled rollout states, ppo.bc_replay_samples), the critic warmed up for 10 iterations
-# with the actor frozen (ppo.critic_warmup), fine-tuning the shipped policy 8ecaca8f; the one DAgger iteration at
+# with the actor frozen (ppo.critic_warmup), fine-tuning 8ecaca8f (clip10_8ecaca8f.pt, shipped until 2026-12-13); the one DAgger iteration at
 # lr 1e-6 only opens the run:
 #   learn-hil train learn_hil/policies/ppo_anchor_train.yaml --out /work/train_ppo_anchor
 # Result (2026-12-13, 80 iterations, 8 min on one core): no collapse, but no gain. 50 held-out Swap Goal trials:
-# ppo_079 0.680, the mean weights of ppo_040..079 0.675 (shipped 0.703). Selection hover error 0.023 -> 0.044-0.071 m.
+# ppo_079 0.680, the mean weights of ppo_040..079 0.675 (8ecaca8f 0.703). Selection hover error 0.023 -> 0.044-0.071 m.
 # With bc_weight 20 or 100 on the current rollout only, or 20 with the replay, Straight Line fell from 0.98 to
 # 0.90 (6 selection worlds) within 20 iterations; starting the replay from a 240k-sample stage-1 aggregate, the dip
 # remains and ppo_079 flies 0.625; charging collisions 100 (ppo.reward_weights) drifted the hover to 0.12 m - not shipped.
@@ -14,7 +14,7 @@
 seed: 21
 device: cpu
 hidden: 32
-init_checkpoint: default.pt
+init_checkpoint: clip10_8ecaca8f.pt
 init_checkpoint_hash: 8ecaca8f
 dagger:
   iterations: 1

@@ -1,4 +1,4 @@
-# Experiment: the shipped recipe (default_train.yaml, same seed 13) with the weights averaged over every fitting
+# Experiment: the 8ecaca8f recipe (clip10_train.yaml, same seed 13) with the weights averaged over every fitting
 # epoch of iterations 7-13 (dagger.average_epochs: 70 snapshots, out/epochs/) instead of each iteration's last:
 #   learn-hil train learn_hil/policies/swa_train.yaml --out /work/train_swa
 # Its iterations are bit for bit those of the shipped run (same hashes); only average.pt differs.
