@@ -30,6 +30,34 @@ def test_bad_key_names_file_and_key(tmp_path):
     assert isinstance(exc.value, LearnHilError)
 
 
+def test_base_recipe_is_merged_key_by_key_and_the_file_wins(tmp_path):
+    (tmp_path / "parent.yaml").write_text(
+        "seed: 3\ndagger:\n  iterations: 5\n  lr: 0.002\nexpert:\n  class_k_gain: 1.0\n  tof_view_only: true\n")
+    (tmp_path / "child.yaml").write_text("base: parent.yaml\ndagger:\n  lr: 0.0005\nexpert:\n  radio_view_only: true\n")
+    (tmp_path / "grandchild.yaml").write_text("base: child.yaml\nseed: 9\n")
+    cfg = load_config(tmp_path / "grandchild.yaml")
+    assert cfg.seed == 9 and cfg.dagger.iterations == 5 and cfg.dagger.lr == 0.0005
+    assert cfg.expert == {"class_k_gain": 1.0, "tof_view_only": True, "radio_view_only": True}
+    assert cfg.source_path == str(tmp_path / "grandchild.yaml")
+    flat = config_from_dict({"seed": 9, "dagger": {"iterations": 5, "lr": 0.0005},
+                             "expert": {"class_k_gain": 1.0, "tof_view_only": True, "radio_view_only": True}})
+    assert cfg.to_dict() == flat.to_dict()
+
+
+@pytest.mark.parametrize("files, match", [
+    ({"a.yaml": "base: missing.yaml\n"}, r"a\.yaml: base: missing\.yaml not found"),
+    ({"a.yaml": "base: b.yaml\n", "b.yaml": "base: a.yaml\n"}, "leads back to itself"),
+    ({"a.yaml": "base: a.yaml\n"}, "leads back to itself"),
+    ({"a.yaml": "base: [b.yaml]\n"}, "base: expected the file name"),
+    ({"a.yaml": "base: b.yaml\n", "b.yaml": "dagger:\n  itterations: 3\n"}, r"a\.yaml: dagger\.itterations"),
+])
+def test_bad_base_is_named(tmp_path, files, match):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    with pytest.raises(TrainConfigError, match=match):
+        load_config(tmp_path / "a.yaml")
+
+
 @pytest.mark.parametrize("data, key", [
     ({"dagger": {"beta0": 1.5}}, "dagger.beta0"),
     ({"dagger": {"worlds": "many"}}, "dagger.worlds"),

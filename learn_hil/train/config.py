@@ -16,6 +16,8 @@ naming the file and the dotted key::
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
                     radio_loss}
     init_checkpoint: PATH (warm start; relative to the config's folder), init_checkpoint_hash: HEX
+    base: OTHER.yaml (relative to the config's folder): start from that recipe and apply this file on
+          top, mappings merged key by key, everything else replaced (an experiment names only what it changes)
     expert: {SBCConfig field: value} (training-time expert overrides)
     evaluation: {every, worlds, drones, seed, scenarios}
     ppo: {enabled, iterations, worlds, drones, horizon_steps, epochs, minibatch, lr, gamma, lam, clip,
@@ -368,12 +370,13 @@ def expert_config(cfg: TrainConfig):
     return _dc.replace(base, **over)
 
 
-def load_config(path: str | Path) -> TrainConfig:
-    """Load a training config YAML file; raises TrainConfigError naming the file and key."""
+def _read_recipe(path: Path, chain: tuple[Path, ...] = ()) -> dict:
+    """The raw mapping of a config file with its `base:` chain merged in (the file's own keys win)."""
     import yaml
 
-    path = Path(path)
     if not path.is_file():
+        if chain:
+            raise TrainConfigError(f"{chain[-1]}: base: {path.name} not found in {path.parent}")
         raise TrainConfigError(f"{path}: training config not found")
     try:
         data = yaml.safe_load(path.read_text())
@@ -381,4 +384,34 @@ def load_config(path: str | Path) -> TrainConfig:
         mark = getattr(exc, "problem_mark", None)
         line = f":{mark.line + 1}" if mark is not None else ""
         raise TrainConfigError(f"{path}{line}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
-    return config_from_dict(data, str(path))
+    if not isinstance(data, dict) or "base" not in data:
+        return data
+    base = data.pop("base")
+    if not isinstance(base, str) or not base:
+        raise TrainConfigError(f"{path}: base: expected the file name of another recipe, got {base!r}")
+    base_path = (path.parent / base).resolve()
+    if base_path in chain or base_path == path.resolve():
+        raise TrainConfigError(f"{path}: base: {base} leads back to itself ({' -> '.join(p.name for p in chain)})")
+    merged = _read_recipe(base_path, (*chain, path.resolve()))
+    if merged is None:
+        merged = {}
+    if not isinstance(merged, dict):
+        raise TrainConfigError(f"{base_path}: expected a mapping at the top level, got {type(merged).__name__}")
+    return _merged(merged, data)
+
+
+def _merged(base: dict, over: dict) -> dict:
+    """`over` applied on `base`: mappings merged key by key, any other value replaced."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merged(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def load_config(path: str | Path) -> TrainConfig:
+    """Load a training config YAML file (and its `base:` chain); raises TrainConfigError naming the file and key."""
+    path = Path(path)
+    return config_from_dict(_read_recipe(path), str(path))
