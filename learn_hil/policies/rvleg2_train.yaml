@@ -1,0 +1,6 @@
+# Experiment: a second leg of the radio-view chain, rvleg_train.yaml from its result (rvleg_e38a206b.pt) with seed 19:
+#   learn-hil train learn_hil/policies/rvleg2_train.yaml --out /work/train_rvleg2
+base: rvleg_train.yaml  # this recipe, with the keys below changed
+seed: 19
+init_checkpoint: rvleg_e38a206b.pt
+init_checkpoint_hash: e38a206b
