@@ -1,6 +1,8 @@
-# Experiment: a third leg of the radio-view chain, rvleg_train.yaml from the second leg rvleg2s20_1b468d4a.pt with seed 21:
+# Experiment: a third leg of the radio-view chain, rvleg_train.yaml from the second leg default.pt (1b468d4a) with seed 21:
 #   learn-hil train learn_hil/policies/rvleg3s21_train.yaml --out /work/train_rvleg3s21
+# Result (2026-12-13, 27 min on one core): average.pt (iterations 7-13, hash 8fc5ae41) on 50 held-out Swap Goal trials
+# 0.870 / 0.420 (sweep seed 1: 0.910 / 0.600); its warm start 1b468d4a: 0.890 / 0.900 - the chain has levelled off; not shipped.
 base: rvleg_train.yaml  # this recipe, with the keys below changed
 seed: 21
-init_checkpoint: rvleg2s20_1b468d4a.pt
+init_checkpoint: default.pt
 init_checkpoint_hash: 1b468d4a
