@@ -391,7 +391,8 @@ def _read_recipe(path: Path, chain: tuple[Path, ...] = ()) -> dict:
         raise TrainConfigError(f"{path}: base: expected the file name of another recipe, got {base!r}")
     base_path = (path.parent / base).resolve()
     if base_path in chain or base_path == path.resolve():
-        raise TrainConfigError(f"{path}: base: {base} leads back to itself ({' -> '.join(p.name for p in chain)})")
+        loop = " -> ".join(p.name for p in (*chain, path, base_path))
+        raise TrainConfigError(f"{path}: base: {base} leads back to itself ({loop})")
     merged = _read_recipe(base_path, (*chain, path.resolve()))
     if merged is None:
         merged = {}
