@@ -44,6 +44,16 @@ def test_base_recipe_is_merged_key_by_key_and_the_file_wins(tmp_path):
     assert cfg.to_dict() == flat.to_dict()
 
 
+def test_a_bad_key_from_a_base_names_the_base_that_set_it(tmp_path):
+    (tmp_path / "parent.yaml").write_text("dagger:\n  itterations: 3\n")
+    (tmp_path / "child.yaml").write_text("base: parent.yaml\nseed: 2\n")
+    with pytest.raises(TrainConfigError, match=r"child\.yaml: dagger\.itterations \(set in parent\.yaml\): unknown key"):
+        load_config(tmp_path / "child.yaml")
+    (tmp_path / "own.yaml").write_text("base: parent.yaml\ndagger:\n  itterations: 4\n")
+    with pytest.raises(TrainConfigError, match=r"own\.yaml: dagger\.itterations: unknown key"):
+        load_config(tmp_path / "own.yaml")
+
+
 @pytest.mark.parametrize("files, match", [
     ({"a.yaml": "base: missing.yaml\n"}, r"a\.yaml: base: missing\.yaml not found"),
     ({"a.yaml": "base: b.yaml\n", "b.yaml": "base: a.yaml\n"}, "leads back to itself"),
@@ -74,6 +84,21 @@ def test_bad_base_is_named(tmp_path, files, match):
 def test_bad_values_are_named(data, key):
     with pytest.raises(TrainConfigError, match=key):
         config_from_dict(data, "cfg.yaml")
+
+
+def test_cli_show_config_prints_the_resolved_recipe_of_a_base_chain(tmp_path, capsys):
+    import yaml
+
+    from learn_hil.cli import main
+
+    (tmp_path / "parent.yaml").write_text("dagger:\n  iterations: 5\nexpert:\n  class_k_gain: 1.0\n")
+    (tmp_path / "child.yaml").write_text("base: parent.yaml\nseed: 7\nexpert:\n  radio_view_only: true\n")
+    main(["train", str(tmp_path / "child.yaml"), "--show-config", "--out", str(tmp_path / "out")])
+    shown = yaml.safe_load(capsys.readouterr().out)
+    assert shown["seed"] == 7 and shown["dagger"]["iterations"] == 5
+    assert shown["expert"] == {"class_k_gain": 1.0, "radio_view_only": True}
+    assert config_from_dict(shown).to_dict() == load_config(tmp_path / "child.yaml").to_dict()
+    assert not (tmp_path / "out").exists()  # nothing trained
 
 
 def test_cli_bad_config_exits_2(tmp_path, capsys):

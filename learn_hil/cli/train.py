@@ -28,7 +28,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                   out: Path = typer.Option(Path("train_runs/latest"), "--out", help="output directory"),
                   seed: int | None = typer.Option(None, help="override the config's seed"),
                   no_eval: bool = typer.Option(False, "--no-eval", help="skip held-out evaluation"),
-                  json: bool = typer.Option(False, "--json", help="print the summary as JSON")) -> None:
+                  json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
+                  show_config: bool = typer.Option(False, "--show-config",
+                                                   help="print the resolved recipe (base: chain merged) and exit")) -> None:
         """Train: rollouts, checkpoints every iteration (out/*.pt, best.pt), curves in out/curves.csv."""
         from tqdm import tqdm
 
@@ -38,6 +40,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         if device is not None and device not in ("cpu", "cuda"):
             raise TrainConfigError(f"--device: expected cpu or cuda, got {device!r}")
         cfg = with_seed(load_config(config), seed)
+        if show_config:
+            print(cfg.to_yaml(), end="")
+            return
         total = cfg.dagger.iterations + (cfg.ppo.iterations if cfg.ppo.enabled else 0)
         bar = tqdm(total=total, desc="train", unit="it", disable=json, dynamic_ncols=True)
 

@@ -175,6 +175,12 @@ class TrainConfig:
         out.pop("source_path", None)
         return _plain(out)
 
+    def to_yaml(self) -> str:
+        """The resolved recipe (its `base:` chain merged in), as a run records it in out/config.yaml."""
+        import yaml
+
+        return yaml.safe_dump(self.to_dict(), sort_keys=False)
+
 
 def _plain(x: Any) -> Any:
     if isinstance(x, dict):
@@ -326,11 +332,17 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("randomization.radio_rate_hz", "rates must be > 0")
 
 
-def config_from_dict(data: dict | None, source: str = "<config>") -> TrainConfig:
-    """Build and validate a `TrainConfig` from a plain mapping (as read from YAML)."""
+def config_from_dict(data: dict | None, source: str = "<config>", origin: dict[str, Path] | None = None) -> TrainConfig:
+    """Build and validate a `TrainConfig` from a plain mapping (as read from YAML); `origin` maps a dotted key
+    to the base file that set it (`load_config`), which an error on that key then names too."""
 
     def err(key: str, problem: str) -> TrainConfigError:
-        return TrainConfigError(f"{source}: {key}: {problem}")
+        parts = key.split(".")
+        prefixes = (".".join(parts[:i]) for i in range(len(parts), 0, -1))
+        where = next((origin[k] for k in prefixes if origin and k in origin), None)
+        if where is None or str(where) == str(Path(source).resolve()):
+            return TrainConfigError(f"{source}: {key}: {problem}")
+        return TrainConfigError(f"{source}: {key} (set in {where.name}): {problem}")
 
     if data is None:
         data = {}
@@ -370,8 +382,9 @@ def expert_config(cfg: TrainConfig):
     return _dc.replace(base, **over)
 
 
-def _read_recipe(path: Path, chain: tuple[Path, ...] = ()) -> dict:
-    """The raw mapping of a config file with its `base:` chain merged in (the file's own keys win)."""
+def _read_recipe(path: Path, chain: tuple[Path, ...] = ()) -> tuple[Any, dict[str, Path]]:
+    """The raw mapping of a config file with its `base:` chain merged in (the file's own keys win), and the
+    file each dotted key came from."""
     import yaml
 
     if not path.is_file():
@@ -384,21 +397,36 @@ def _read_recipe(path: Path, chain: tuple[Path, ...] = ()) -> dict:
         mark = getattr(exc, "problem_mark", None)
         line = f":{mark.line + 1}" if mark is not None else ""
         raise TrainConfigError(f"{path}{line}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
-    if not isinstance(data, dict) or "base" not in data:
-        return data
+    here = path.resolve()
+    if not isinstance(data, dict):
+        return data, {}
+    origin = dict.fromkeys(_dotted_keys(data), here)
+    if "base" not in data:
+        return data, origin
     base = data.pop("base")
     if not isinstance(base, str) or not base:
         raise TrainConfigError(f"{path}: base: expected the file name of another recipe, got {base!r}")
+    chain = (*chain, here)
     base_path = (path.parent / base).resolve()
-    if base_path in chain or base_path == path.resolve():
-        loop = " -> ".join(p.name for p in (*chain, path, base_path))
+    if base_path in chain:
+        loop = " -> ".join(p.name for p in (*chain, base_path))
         raise TrainConfigError(f"{path}: base: {base} leads back to itself ({loop})")
-    merged = _read_recipe(base_path, (*chain, path.resolve()))
+    merged, base_origin = _read_recipe(base_path, chain)
     if merged is None:
         merged = {}
     if not isinstance(merged, dict):
         raise TrainConfigError(f"{base_path}: expected a mapping at the top level, got {type(merged).__name__}")
-    return _merged(merged, data)
+    return _merged(merged, data), {**base_origin, **origin}
+
+
+def _dotted_keys(data: dict, prefix: str = "") -> list[str]:
+    """Every key of a nested mapping, dotted: {"a": {"b": 1}} -> ["a", "a.b"]."""
+    out = []
+    for key, value in data.items():
+        out.append(prefix + str(key))
+        if isinstance(value, dict):
+            out += _dotted_keys(value, prefix + str(key) + ".")
+    return out
 
 
 def _merged(base: dict, over: dict) -> dict:
@@ -415,4 +443,5 @@ def _merged(base: dict, over: dict) -> dict:
 def load_config(path: str | Path) -> TrainConfig:
     """Load a training config YAML file (and its `base:` chain); raises TrainConfigError naming the file and key."""
     path = Path(path)
-    return config_from_dict(_read_recipe(path), str(path))
+    data, origin = _read_recipe(path)
+    return config_from_dict(data, str(path), origin)

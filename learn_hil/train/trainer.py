@@ -66,7 +66,6 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
     progress(event, record) is called with event "batch" (a rollout finished) and "iteration".
     """
     import torch
-    import yaml
 
     from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
     from learn_hil.train.dagger import run_dagger
@@ -81,7 +80,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
         raise TrainConfigError("device: cuda requested but torch sees no CUDA device")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    (out / "config.yaml").write_text(cfg.to_yaml())
     curves = CurveLog(out / "curves.csv")
     init_meta: dict = {}
     if cfg.init_checkpoint is not None:
