@@ -1,7 +1,7 @@
 """Session-wide fixtures: the flights that several test files reuse (flown ONCE per session).
 
 `bilateral_flight`: `missions/bilateral_swap.yaml` flown on the virtual fleet through the real
-cflib (~20 s; the fleet flies its classical controller while no trained policy is shipped).
+cflib (~20 s; this multi-heading mission flies the SBC baseline by default, see its file).
 `ccore_hover_flight`: a short hover flown by the C-core policy (a fresh exported actor named in
 the mission's `policy.checkpoint`), so that replay parity can be checked on a real flight log.
 """

@@ -105,7 +105,7 @@ def test_analyze_the_bilateral_swap_flight(bilateral_flight, tmp_path, capsys):
     main(["analyze", str(bilateral_flight.log_path), "--report", str(tmp_path / "r.md"), "--json"])
     out = json.loads(capsys.readouterr().out)
     assert out["drones"] == 4 and out["landing_command_t_s"] is not None
-    assert out["metrics"]["quad_success"] == 1.0 and out["metrics"]["qq_collision"] == 0.0
+    assert out["metrics"]["quad_success"] == 1.0 and out["metrics"]["qq_collision"] == 0.0, (out["metrics"], out["per_drone"])
     assert 4.0 < out["metrics"]["distance_m"] < 10.0  # 4.2 m diagonal + 0.9 m climb + avoidance
     for e in out["per_drone"].values():
         assert e["arrived"] and e["landed_xy_error_m"] < 0.1
