@@ -462,3 +462,37 @@ def test_averaging_refuses_checkpoints_of_different_normalisation(tmp_path):
     save_checkpoint(tmp_path / "b.pt", b)
     with pytest.raises(LearnHilError, match="normalisation"):
         average_actor([tmp_path / "a.pt", tmp_path / "b.pt"])
+
+
+def test_samples_right_after_a_collision_can_be_dropped():
+    """dagger.drop_after_collision_s: the same flight (a perturbed policy that collides) stored twice; with a
+    0.5 s window some samples go, and the ones kept are the full run's samples, in order."""
+    import torch
+
+    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, load_checkpoint
+    from learn_hil.train.config import expert_config
+    from learn_hil.train.rollout import collect_dagger, sample_batch
+
+    torch.set_num_threads(1)
+    cfg = config_from_dict({"expert": {"tof_view_only": True}, "scenarios": {"weights": {"swap-goal": 1.0}},
+                            "dagger": {"drop_after_collision_s": 0.5}}, "drop")
+    actor, _ = load_checkpoint(DEFAULT_POLICY_FILE)
+    gen = torch.Generator().manual_seed(0)
+    with torch.no_grad():
+        for p in actor.parameters():
+            p.add_(0.3 * p.abs().mean() * torch.randn(p.shape, generator=gen))
+    runs = []
+    for drop_s in (0.0, cfg.dagger.drop_after_collision_s):
+        rng = np.random.default_rng(0)
+        batch = sample_batch(rng, 2, 8, cfg.scenarios, cfg.randomization)
+        runs.append(collect_dagger(actor, batch, beta=0.0, rng=rng, sample_every=3, settle_s=0.0, mix_segment_steps=50,
+                                   max_steps=400, expert_config=expert_config(cfg), drop_after_collision_s=drop_s))
+    full, dropped = runs
+    assert full.stats["qo"] + full.stats["qq"] > 0  # the flight has collisions
+    assert 0 < len(dropped.obs) < len(full.obs)
+    rows = {r.tobytes(): i for i, r in enumerate(full.obs)}
+    at = [rows[r.tobytes()] for r in dropped.obs]
+    assert at == sorted(at)
+    assert np.array_equal(full.target[at], dropped.target)
+    with pytest.raises(TrainConfigError, match="drop_after_collision_s"):
+        config_from_dict({"dagger": {"drop_after_collision_s": -1.0}}, "bad")

@@ -10,7 +10,7 @@ naming the file and the dotted key::
     dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
-             contact_neighbor_m, reservoir_samples, average_from, average_epochs}
+             contact_neighbor_m, reservoir_samples, average_from, average_epochs, drop_after_collision_s}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
@@ -82,6 +82,10 @@ class DaggerConfig:
     # true: average the weights after every fitting epoch of those iterations (out/epochs/), not only each
     # iteration's last (stochastic weight averaging over epochs x iterations)
     average_epochs: bool = False
+    # samples of a drone in the first this-many seconds after its latest collision (quad, obstacle or wall) are
+    # not stored: the bounce and spin-kick recovery, 0.5 % of the samples but ~15 % of the weighted loss, which a
+    # collided drone's success no longer depends on (0: keep them)
+    drop_after_collision_s: float = 0.0
 
 
 @dataclass
@@ -279,6 +283,8 @@ def _validate(cfg: TrainConfig, err) -> None:
                   f"{d.proximity_weight} and {d.reservoir_samples}")
     if d.contact_weight < 0:
         raise err("dagger.contact_weight", f"must be >= 0, got {d.contact_weight}")
+    if d.drop_after_collision_s < 0:
+        raise err("dagger.drop_after_collision_s", f"must be >= 0 s, got {d.drop_after_collision_s}")
     for key in ("bc_weight", "bc_replay_samples", "critic_warmup"):
         if getattr(cfg.ppo, key) < 0:
             raise err(f"ppo.{key}", f"must be >= 0, got {getattr(cfg.ppo, key)}")

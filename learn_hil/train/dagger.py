@@ -249,7 +249,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
             batch = sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization)
             got = collect_dagger(actor, batch, beta=beta, rng=rng, sample_every=d.sample_every, settle_s=d.settle_s,
                                  mix_segment_steps=d.mix_segment_steps, device=device, max_steps=max_steps,
-                                 expert_config=sbc_config)
+                                 expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s)
             data.add(got.obs, got.target)
             if not warm:
                 normalizer.update(got.obs)

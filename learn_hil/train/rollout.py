@@ -148,13 +148,15 @@ class DaggerData:
 
 def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Generator, sample_every: int,
                    settle_s: float, mix_segment_steps: int, device: str = "cpu",
-                   max_steps: int | None = None, expert_config=None) -> DaggerData:
+                   max_steps: int | None = None, expert_config=None,
+                   drop_after_collision_s: float = 0.0) -> DaggerData:
     """Fly `batch` with the mixture: each drone follows the expert (SBC, privileged) with
     probability `beta` (re-drawn every `mix_segment_steps` control steps) else the student
     (the actor on onboard observations). Every `sample_every`-th step the student's observation
     (exactly what the actor consumed) is stored with the expert's thrusts as the label.
-    Samples of drones lying on the floor (crashed) are dropped. `expert_config` (an SBCConfig, or
-    None for the defaults) configures the expert.
+    Samples of drones lying on the floor (crashed) are dropped, and those of a drone within
+    `drop_after_collision_s` after its latest quad, obstacle or wall collision (0: none). `expert_config`
+    (an SBCConfig, or None for the defaults) configures the expert.
     """
     from learn_hil.control import SBCController
     from learn_hil.sim.simulator import Simulator
@@ -170,6 +172,9 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
         n_steps = min(n_steps, int(max_steps))
     obs_list, tgt_list = [], []
     use_expert = np.ones((w, n), bool)
+    drop_steps = drop_after_collision_s / sim.control_dt_s
+    last_collision = np.full((w, n), -np.inf)  # control step of each drone's latest collision
+    collisions = np.zeros((w, n), np.int64)
     expert_time = student_time = 0.0
     for k in range(n_steps):
         if k % mix_segment_steps == 0:
@@ -180,8 +185,15 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
         u_expert = expert.act(sim)
         expert_time += time.perf_counter() - te
         student_time += te - ts
+        if drop_steps > 0:
+            c = sim.contacts
+            now = c.qq_collisions + c.qo_collisions + c.wall_collisions
+            last_collision[now > collisions] = k
+            collisions = now
         if k % sample_every == 0:
             keep = ~sim.contacts.crashed.reshape(-1)
+            if drop_steps > 0:
+                keep &= (k - last_collision).reshape(-1) > drop_steps
             obs_list.append(student.last_observation.reshape(-1, layout.OBS_DIM)[keep])
             tgt_list.append((2.0 * u_expert.reshape(-1, 4) - 1.0).astype(np.float32)[keep])
         u = u_expert if u_student is None else np.where(use_expert[..., None], u_expert, u_student)

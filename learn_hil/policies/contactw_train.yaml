@@ -1,0 +1,10 @@
+# Experiment: a leg of the radio-view recipe from the shipped default.pt (1b468d4a) with the near-contact samples
+# weighted up (contact tier 10 -> 30, proximity tier 2 -> 4): the student's Swap Goal failures are contacts, seed 24:
+#   learn-hil train learn_hil/policies/contactw_train.yaml --out /work/train_contactw
+base: rvleg_train.yaml  # this recipe, with the keys below changed
+seed: 24
+init_checkpoint: default.pt
+init_checkpoint_hash: 1b468d4a
+dagger:
+  contact_weight: 30.0
+  proximity_weight: 4.0
