@@ -1,14 +1,16 @@
-# The recipe of the shipped policy learn_hil/policies/default.pt (hash 1b468d4a): the second leg of the radio-view
-# expert, the chain gm1leg3_train.yaml (c25874de) -> rvleg_train.yaml (rvleg_e38a206b.pt) -> this file
-# (see default_eval.md):
-#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_rvleg2s20
-# The c25874de recipe (gm1leg3_train.yaml: class-K gain 1.0, 8 cm obstacle margin, pull capped at 1 m) with an expert
-# whose neighbors are the drone's radio table, as the student's observation holds them (expert.radio_view_only),
-# warm-started from the first such leg, seed 20. The weights of iterations 7-13 are averaged into average.pt ->
-# default.pt. 14 iterations, 25 min on one core (two runs sharing the 2 cores). 50 held-out trials: Swap Goal
-# 0.890 / 0.520 (sweep seed 1: 0.900 / 0.580), Straight Line 0.998 / 0.980, hover 0.020-0.023 m. The same leg with
-# seed 19 (rvleg2_train.yaml): Swap Goal 0.880 / seed 1 0.920; a third leg (rvleg3s21, rvleg3s22): no better.
+# The recipe of the shipped policy learn_hil/policies/default.pt (hash 57348104): one leg of the radio-view recipe
+# (rvleg_train.yaml) from 1b468d4a (rvleg2s20_1b468d4a.pt, recipe rvleg2s20_train.yaml) that does not store the
+# samples of a drone in the 0.5 s after its latest collision (dagger.drop_after_collision_s; see default_eval.md):
+#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_dropcol
+# Why: the bounce and spin-kick recovery after a contact is 0.5 % of the student's samples but 14 % of its weighted
+# imitation loss (those samples sit in the contact tier), and a collided drone's success no longer depends on it.
+# Seed 25; the weights of iterations 7-13 are averaged into average.pt -> default.pt. 14 iterations, 34 min on one
+# core next to two other runs. 50 held-out Swap Goal trials: 0.905 / 0.580 (sweep seeds 1 and 2: 0.922 / 0.620,
+# 0.890 / 0.540), hover 0.042-0.046 m (1b468d4a: 0.890 / 0.520, seeds 1 and 2 0.900 / 0.580, 0.870 / 0.460;
+# 0.020-0.023 m). Two further legs from it (dropcol2s26, dropcol2s27): 0.890 / 0.887, no better.
 base: rvleg_train.yaml  # this recipe, with the keys below changed
-seed: 20
-init_checkpoint: rvleg_e38a206b.pt
-init_checkpoint_hash: e38a206b
+seed: 25
+init_checkpoint: rvleg2s20_1b468d4a.pt
+init_checkpoint_hash: 1b468d4a
+dagger:
+  drop_after_collision_s: 0.5

@@ -5,9 +5,9 @@
 # Result (2026-12-13, 29 min on one core): average.pt (iterations 7-13, hash 8dc8c6ca): bilateral swap (30 trials)
 # 0.233, +x Swap Goal (50 held-out trials) 0.487 (1b468d4a: 0.325 and 0.890): a warm-started leg on every heading
 # loses the +x benchmark and does not win the swap missions; not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: rvleg2s20_train.yaml  # this recipe, with the keys below changed
 seed: 23
-init_checkpoint: default.pt
+init_checkpoint: rvleg2s20_1b468d4a.pt
 init_checkpoint_hash: 1b468d4a
 scenarios:
   random_heading: true  # every heading: the swap missions fly -x, +-y and diagonals too

@@ -7,7 +7,7 @@
 # contacts up (0.105, was 0.055) - no gain; not shipped.
 base: ppo_anchor_train.yaml  # this recipe, with the keys below changed
 seed: 24
-init_checkpoint: default.pt
+init_checkpoint: rvleg2s20_1b468d4a.pt
 init_checkpoint_hash: 1b468d4a
 expert:
   class_k_gain: 1.0

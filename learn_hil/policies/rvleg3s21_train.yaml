@@ -4,5 +4,5 @@
 # 0.870 / 0.420 (sweep seed 1: 0.910 / 0.600); its warm start 1b468d4a: 0.890 / 0.900 - the chain has levelled off; not shipped.
 base: rvleg_train.yaml  # this recipe, with the keys below changed
 seed: 21
-init_checkpoint: default.pt
+init_checkpoint: rvleg2s20_1b468d4a.pt
 init_checkpoint_hash: 1b468d4a

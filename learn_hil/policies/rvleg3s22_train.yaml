@@ -4,5 +4,5 @@
 # 0.873 / 0.480 (sweep seed 1: 0.910 / 0.620); its warm start 1b468d4a: 0.890 / 0.900 - the chain has levelled off; not shipped.
 base: rvleg_train.yaml  # this recipe, with the keys below changed
 seed: 22
-init_checkpoint: default.pt
+init_checkpoint: rvleg2s20_1b468d4a.pt
 init_checkpoint_hash: 1b468d4a

@@ -6,7 +6,7 @@
 # db25e8d7) on 50 held-out Swap Goal trials 0.850 / 0.440 (its warm start 1b468d4a: 0.890 / 0.520); not shipped.
 base: rvleg_train.yaml  # this recipe, with the keys below changed
 seed: 23
-init_checkpoint: default.pt
+init_checkpoint: rvleg2s20_1b468d4a.pt
 init_checkpoint_hash: 1b468d4a
 dagger:
   worlds: 32
