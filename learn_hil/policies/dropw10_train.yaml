@@ -1,0 +1,6 @@
+# Experiment: the shipped recipe (default_train.yaml, same warm start 1b468d4a and seed 25) with a 1.0 s collision
+# window instead of 0.5 s (dagger.drop_after_collision_s), to see how the window's length matters:
+#   learn-hil train learn_hil/policies/dropw10_train.yaml --out /work/train_dropw10
+base: default_train.yaml  # this recipe, with the keys below changed
+dagger:
+  drop_after_collision_s: 1.0
