@@ -8,6 +8,8 @@
 # core next to two other runs. 50 held-out Swap Goal trials: 0.905 / 0.580 (sweep seeds 1 and 2: 0.922 / 0.620,
 # 0.890 / 0.540), hover 0.042-0.046 m (1b468d4a: 0.890 / 0.520, seeds 1 and 2 0.900 / 0.580, 0.870 / 0.460;
 # 0.020-0.023 m). Two further legs from it (dropcol2s26, dropcol2s27): 0.890 / 0.887, no better.
+# The same leg with a 0.25 s / 1.0 s window (dropw025, dropw10): 0.845 / 0.860, so the window's share of the gain
+# cannot be told apart from the seed's.
 base: rvleg_train.yaml  # this recipe, with the keys below changed
 seed: 25
 init_checkpoint: rvleg2s20_1b468d4a.pt
