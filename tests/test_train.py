@@ -113,6 +113,21 @@ def test_cli_bad_config_exits_2(tmp_path, capsys):
     assert "ppo.bogus" in err and str(path) in err and len(err.strip().splitlines()) == 1
 
 
+def _perturbed_shipped_actor():
+    """The shipped policy with every weight moved by 0.3 x its tensor's mean magnitude (seeded noise): a
+    student that flies badly and collides, whose imitation loss an anchor can pull back down."""
+    import torch
+
+    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, load_checkpoint
+
+    actor, _ = load_checkpoint(DEFAULT_POLICY_FILE)
+    gen = torch.Generator().manual_seed(0)
+    with torch.no_grad():
+        for p in actor.parameters():
+            p.add_(0.3 * p.abs().mean() * torch.randn(p.shape, generator=gen))
+    return actor
+
+
 def test_imitation_loss_ignores_beyond_saturation():
     import torch
 
@@ -196,15 +211,7 @@ def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(repla
         with torch.no_grad():
             return float(imitation_loss(actor(obs)[0], tgt))
 
-    def perturbed():
-        actor, _ = load_checkpoint(DEFAULT_POLICY_FILE)
-        gen = torch.Generator().manual_seed(0)
-        with torch.no_grad():
-            for p in actor.parameters():
-                p.add_(0.3 * p.abs().mean() * torch.randn(p.shape, generator=gen))
-        return actor
-
-    actor = perturbed()
+    actor = _perturbed_shipped_actor()
     loss0 = held_loss(actor)
     start = [p.detach().clone() for p in actor.parameters()]
     after_warmup = []
@@ -219,7 +226,7 @@ def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(repla
     assert all(r["bc_loss"] > 0 and not r["critic_warmup"] for r in hist[1:])
     assert (0 < hist[-1]["bc_replay"] <= replay + 40 * 3) if replay else hist[-1]["bc_replay"] == 0
     anchored = held_loss(actor)
-    plain = perturbed()
+    plain = _perturbed_shipped_actor()
     run_ppo(config_from_dict({**cfg.to_dict(), "ppo": {**cfg.to_dict()["ppo"], "bc_weight": 0.0}}, "ppo"), plain)
     assert anchored < 0.5 * loss0 and anchored < 0.8 * held_loss(plain)
 
@@ -469,18 +476,13 @@ def test_samples_right_after_a_collision_can_be_dropped():
     0.5 s window some samples go, and the ones kept are the full run's samples, in order."""
     import torch
 
-    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, load_checkpoint
     from learn_hil.train.config import expert_config
     from learn_hil.train.rollout import collect_dagger, sample_batch
 
     torch.set_num_threads(1)
     cfg = config_from_dict({"expert": {"tof_view_only": True}, "scenarios": {"weights": {"swap-goal": 1.0}},
                             "dagger": {"drop_after_collision_s": 0.5}}, "drop")
-    actor, _ = load_checkpoint(DEFAULT_POLICY_FILE)
-    gen = torch.Generator().manual_seed(0)
-    with torch.no_grad():
-        for p in actor.parameters():
-            p.add_(0.3 * p.abs().mean() * torch.randn(p.shape, generator=gen))
+    actor = _perturbed_shipped_actor()
     runs = []
     for drop_s in (0.0, cfg.dagger.drop_after_collision_s):
         rng = np.random.default_rng(0)
@@ -494,5 +496,14 @@ def test_samples_right_after_a_collision_can_be_dropped():
     at = [rows[r.tobytes()] for r in dropped.obs]
     assert at == sorted(at)
     assert np.array_equal(full.target[at], dropped.target)
+    # run_dagger reads the key from the recipe: its first batch is this one (same seed, same draws)
+    from learn_hil.train.dagger import run_dagger
+
+    d = {**cfg.to_dict()["dagger"], "iterations": 1, "worlds": 2, "drones": 8, "batches_per_iteration": 1,
+         "beta0": 0.0, "sample_every": 3, "settle_s": 0.0, "mix_segment_steps": 50, "epochs": 1}
+    records = []
+    run_dagger(config_from_dict({**cfg.to_dict(), "seed": 0, "dagger": d}, "drop"), _perturbed_shipped_actor(),
+               max_steps=400, warm=True, on_iteration=records.append)
+    assert records[0]["samples_new"] == len(dropped.obs)
     with pytest.raises(TrainConfigError, match="drop_after_collision_s"):
         config_from_dict({"dagger": {"drop_after_collision_s": -1.0}}, "bad")
