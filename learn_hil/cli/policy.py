@@ -1,4 +1,4 @@
-"""`learn-hil policy info|export|parity`: inspect a checkpoint, export it to C, check parity."""
+"""`learn-hil policy info|export|parity|widen`: inspect a checkpoint, export it to C, check parity, widen it."""
 
 from __future__ import annotations
 
@@ -89,6 +89,25 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             print_json({"source": source, "header": str(out), "hash": digest})
         else:
             print(f"wrote {out} (policy {source}, hash {digest})")
+
+    @policy.command("widen")
+    def widen(checkpoint: Path = typer.Argument(..., help="policy checkpoint (.pt) to widen"),
+              hidden: int = typer.Option(..., help="new width H', a multiple of the checkpoint's H"),
+              out: Path = typer.Option(..., "--out", "-o", help="checkpoint to write"),
+              seed: int = typer.Option(0, help="seed of the random split of each unit's outgoing weights"),
+              json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
+        """Write a wider copy of a policy that computes the same thrusts (a warm start for training)."""
+        from learn_hil.policy.checkpoint import load_checkpoint, save_checkpoint
+        from learn_hil.policy.widen import widen_actor
+
+        actor, meta = load_checkpoint(checkpoint)
+        wide = widen_actor(actor, hidden, seed=seed)
+        digest = save_checkpoint(out, wide, meta={"widened_from": meta["hash"], "widen_seed": seed,
+                                                  "source": str(checkpoint)})
+        if json:
+            print_json({"source": str(checkpoint), "out": str(out), "hidden": hidden, "hash": digest})
+        else:
+            print(f"wrote {out} (H {actor.hidden} -> {hidden}, hash {digest}, from {meta['hash']})")
 
     @policy.command("parity")
     def parity(checkpoint: Path | None = typer.Argument(None, help=CKPT_HELP),

@@ -1,0 +1,8 @@
+# Experiment: the shipped recipe once more from the shipped policy (dropcol2s27_train.yaml: default.pt 57348104, seed 27)
+# with an L2 weight decay of 0.001 in the fitting (dagger.weight_decay; Adam, coupled; 0 in every recipe so far). The
+# H = 64 legs (widen64s28/29) fit their datasets better but fly no better and do not predict fresh states better, so
+# the limit looks like generalisation, not capacity:
+#   learn-hil train learn_hil/policies/wd1e3_train.yaml --out /work/train_wd1e3
+base: dropcol2s27_train.yaml  # this recipe, with the keys below changed
+dagger:
+  weight_decay: 0.001
