@@ -438,6 +438,30 @@ def test_warm_run_averages_its_late_iterations(tmp_path):
         torch.testing.assert_close(value, (one.state_dict()[name] + two.state_dict()[name]) / 2)
 
 
+def test_run_from_scratch_freezes_its_normalisation_where_averaging_starts(tmp_path):
+    """From scratch the normalisation follows the data until dagger.average_from, then stays, so the
+    averaged iterations share it and out/average.pt is written (it used to fail at the end of the run)."""
+    import torch
+
+    from learn_hil.policy.checkpoint import load_checkpoint
+    from learn_hil.train.trainer import train
+
+    cfg_path = tmp_path / "scratch.yaml"
+    cfg_path.write_text("seed: 3\n"
+                        "dagger: {iterations: 4, worlds: 1, drones: 3, sample_every: 2, batch_size: 128,\n"
+                        "         beta0: 0.5, epochs: 1, average_from: 2}\n"
+                        "scenarios: {weights: {straight-line: 1.0}}\n")
+    summary = train(load_config(cfg_path), tmp_path / "run", max_steps=30, evaluate=False)
+    its = [load_checkpoint(tmp_path / "run" / f"dagger_00{i}.pt")[0] for i in range(4)]
+    assert not torch.equal(its[0].obs_mean, its[1].obs_mean)  # still following the data
+    for late in its[2:]:
+        assert torch.equal(late.obs_mean, its[1].obs_mean) and torch.equal(late.obs_std, its[1].obs_std)
+    avg, meta = load_checkpoint(tmp_path / "run" / "average.pt")
+    assert meta["averaged_iterations"] == [2, 3] and summary["average"]["hash"] == meta["hash"]
+    for name, value in avg.state_dict().items():
+        torch.testing.assert_close(value, (its[2].state_dict()[name] + its[3].state_dict()[name]) / 2)
+
+
 def test_epoch_averaging_takes_every_fitting_epoch(tmp_path):
     """dagger.average_epochs: average.pt is the mean over every epoch's weights of the averaged iterations
     (out/epochs/); an iteration's last epoch is its checkpoint."""

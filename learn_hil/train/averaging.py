@@ -1,8 +1,8 @@
 """Polyak averaging over training iterations: the mean of several checkpoints' weights.
 
 The checkpoints must share the architecture and the observation normalisation (a warm-started
-DAgger run keeps its normalisation frozen), so that averaging the weights is averaging the same
-function's parameters. The mean is taken parameter by parameter in float32, in the order given.
+DAgger run keeps its normalisation frozen; one from scratch freezes it from `dagger.average_from` on),
+so that averaging the weights is averaging the same function's parameters. The mean is taken parameter by parameter in float32, in the order given.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ def average_actor(paths: Sequence[str | Path]):
             raise PolicyError(f"{path}: architecture {actor.architecture()} differs from {paths[0]}")
         if not (torch.equal(actor.obs_mean, first.obs_mean) and torch.equal(actor.obs_std, first.obs_std)):
             raise PolicyError(f"{path}: observation normalisation differs from {paths[0]}; "
-                              "only checkpoints of one warm-started run can be averaged")
+                              "only checkpoints that share one normalisation can be averaged")
     states = [a.state_dict() for a in actors]
     first.load_state_dict({k: sum(s[k] for s in states) / len(states) for k in states[0]})
     return first

@@ -227,7 +227,8 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
                warm: bool = False, on_epoch: Callable[[int, int], None] | None = None) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
     curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
-    of each rollout (tests). `warm`: the actor is a warm start whose normalisation stays frozen.
+    of each rollout (tests). `warm`: the actor is a warm start whose normalisation stays frozen; from
+    scratch it follows the data until iteration `dagger.average_from` (when set), then stays.
     Returns a summary (with the aggregate `dataset`)."""
     from learn_hil.policy.normalization import RunningNormalizer
     from learn_hil.train.config import expert_config
@@ -242,6 +243,8 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
     t_start = time.perf_counter()
     for it in range(d.iterations):
         beta = beta_schedule(it, d.beta0, d.beta_decay, d.beta_min)
+        # from scratch, the normalisation stops moving where averaging starts, so the averaged iterations share it
+        frozen = d.average_from is not None and it >= d.average_from
         t_it = time.perf_counter()
         roll_stats = []
         fresh_obs, fresh_tgt = [], []
@@ -251,7 +254,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
                                  mix_segment_steps=d.mix_segment_steps, device=device, max_steps=max_steps,
                                  expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s)
             data.add(got.obs, got.target)
-            if not warm:
+            if not warm and not frozen:
                 normalizer.update(got.obs)
             fresh_obs.append(got.obs)
             fresh_tgt.append(got.target)
