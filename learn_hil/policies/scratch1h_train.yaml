@@ -8,6 +8,10 @@
 # 0.380), hover 0.016-0.019 m. (This first run ended in an error when it came to average iterations 18-25: from
 # scratch the observation normalisation kept moving. It is now frozen from dagger.average_from on; the rerun
 # with the fix flies iterations 0-17 bit for bit the same.)
+# Rerun with the fix (34 min): iterations 0-17 the same hashes (dagger_017 af6d2f16); average.pt (iterations 18-25,
+# hash d8b03f97): Straight Line 0.993 / 0.940, Swap Goal 0.775 / 0.180 (sweep seed 1: 0.835 / 0.440), hover
+# 0.022-0.026 m. So in about half an hour from scratch: Straight Line above every goal, Swap Goal about the 0.80
+# goal (0.775-0.835 over two runs and two sweep seeds), short of the shipped 0.905.
 base: default_train.yaml  # this recipe, with the keys below changed
 seed: 30
 init_checkpoint: null
