@@ -1,8 +1,9 @@
 """Polyak averaging over training iterations: the mean of several checkpoints' weights.
 
 The checkpoints must share the architecture and the observation normalisation (a warm-started
-DAgger run keeps its normalisation frozen; one from scratch freezes it from `dagger.average_from` on),
-so that averaging the weights is averaging the same function's parameters. The mean is taken parameter by parameter in float32, in the order given.
+DAgger run keeps its normalisation frozen; one from scratch freezes it from `dagger.average_from`
+on), so that averaging the weights is averaging the same function's parameters. The mean is taken
+parameter by parameter in float32, in the order given.
 """
 
 from __future__ import annotations
