@@ -462,6 +462,26 @@ def test_run_from_scratch_freezes_its_normalisation_where_averaging_starts(tmp_p
         torch.testing.assert_close(value, (its[2].state_dict()[name] + its[3].state_dict()[name]) / 2)
 
 
+def test_run_from_scratch_averaging_from_iteration_0_still_fits_a_normalisation(tmp_path):
+    """dagger.average_from: 0 from scratch: the normalisation comes from iteration 0's data (not the
+    identity of an empty normaliser) and then stays for every averaged iteration."""
+    import torch
+
+    from learn_hil.policy.checkpoint import load_checkpoint
+    from learn_hil.train.trainer import train
+
+    cfg_path = tmp_path / "scratch0.yaml"
+    cfg_path.write_text("seed: 3\n"
+                        "dagger: {iterations: 2, worlds: 1, drones: 3, sample_every: 2, batch_size: 128,\n"
+                        "         beta0: 0.5, epochs: 1, average_from: 0}\n"
+                        "scenarios: {weights: {straight-line: 1.0}}\n")
+    train(load_config(cfg_path), tmp_path / "run", max_steps=30, evaluate=False)
+    its = [load_checkpoint(tmp_path / "run" / f"dagger_00{i}.pt")[0] for i in range(2)]
+    assert not torch.equal(its[0].obs_std, torch.ones(62))
+    assert torch.equal(its[1].obs_mean, its[0].obs_mean) and torch.equal(its[1].obs_std, its[0].obs_std)
+    assert load_checkpoint(tmp_path / "run" / "average.pt")[1]["averaged_iterations"] == [0, 1]
+
+
 def test_epoch_averaging_takes_every_fitting_epoch(tmp_path):
     """dagger.average_epochs: average.pt is the mean over every epoch's weights of the averaged iterations
     (out/epochs/); an iteration's last epoch is its checkpoint."""

@@ -78,7 +78,8 @@ class DaggerConfig:
     tilt_weight: float = 1.0
     # the weights of the iterations from this one to the last are averaged into out/average.pt (Polyak
     # averaging over DAgger iterations: single iterations swing by +-0.08 on held-out success; None: off).
-    # From scratch, the observation normalisation is frozen from this iteration on, so that those share it
+    # From scratch, the observation normalisation is frozen from this iteration on (from 1 at the earliest, once
+    # there is data), so that those share it
     average_from: int | None = None
     # true: average the weights after every fitting epoch of those iterations (out/epochs/), not only each
     # iteration's last (stochastic weight averaging over epochs x iterations)

@@ -243,8 +243,9 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
     t_start = time.perf_counter()
     for it in range(d.iterations):
         beta = beta_schedule(it, d.beta0, d.beta_decay, d.beta_min)
-        # from scratch, the normalisation stops moving where averaging starts, so the averaged iterations share it
-        frozen = d.average_from is not None and it >= d.average_from
+        # from scratch, the normalisation stops moving where averaging starts (but not before the first
+        # iteration's data is in), so the averaged iterations share it
+        frozen = d.average_from is not None and it >= max(d.average_from, 1)
         t_it = time.perf_counter()
         roll_stats = []
         fresh_obs, fresh_tgt = [], []
