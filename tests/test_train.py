@@ -551,3 +551,33 @@ def test_samples_right_after_a_collision_can_be_dropped():
     assert records[0]["samples_new"] == len(dropped.obs)
     with pytest.raises(TrainConfigError, match="drop_after_collision_s"):
         config_from_dict({"dagger": {"drop_after_collision_s": -1.0}}, "bad")
+
+
+def test_action_noise_perturbs_the_flight_not_the_labels():
+    """dagger.action_noise (DART): the flown thrusts get a held per-rotor offset, so the states drift from the clean
+    flight's; the labels stay the expert's clean thrusts (at step 0, where the states still agree, they are equal)."""
+    import torch
+
+    from learn_hil.policy.checkpoint import fresh_actor
+    from learn_hil.train.config import expert_config
+    from learn_hil.train.rollout import collect_dagger, sample_batch
+
+    torch.set_num_threads(1)
+    cfg = config_from_dict({"scenarios": {"weights": {"straight-line": 1.0}},
+                            "dagger": {"action_noise": 0.05, "action_noise_hold_s": 0.1}}, "noise")
+    runs = []
+    for noise in (0.0, cfg.dagger.action_noise):
+        rng = np.random.default_rng(0)
+        batch = sample_batch(rng, 1, 8, cfg.scenarios, cfg.randomization)
+        runs.append(collect_dagger(fresh_actor(seed=0), batch, beta=1.0, rng=rng, sample_every=3, settle_s=0.0,
+                                   mix_segment_steps=50, max_steps=150, expert_config=expert_config(cfg),
+                                   action_noise=noise, action_noise_hold_s=cfg.dagger.action_noise_hold_s))
+    clean, noisy = runs
+    assert len(clean.obs) == len(noisy.obs) > 8
+    np.testing.assert_array_equal(clean.obs[:8], noisy.obs[:8])  # step 0: the same states
+    np.testing.assert_array_equal(clean.target[:8], noisy.target[:8])  # and the same (clean) labels
+    drift = np.abs(clean.obs[-8:] - noisy.obs[-8:]).max()
+    assert drift > 1e-2, drift
+    for bad in ({"action_noise": -0.1}, {"action_noise": 0.6}, {"action_noise_hold_s": 0.0}):
+        with pytest.raises(TrainConfigError, match=f"dagger.{next(iter(bad))}"):
+            config_from_dict({"dagger": bad}, "bad")

@@ -10,7 +10,8 @@ naming the file and the dotted key::
     dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
-             contact_neighbor_m, reservoir_samples, average_from, average_epochs, drop_after_collision_s}
+             contact_neighbor_m, reservoir_samples, average_from, average_epochs, drop_after_collision_s,
+             action_noise, action_noise_hold_s}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
@@ -88,6 +89,11 @@ class DaggerConfig:
     # not stored: the bounce and spin-kick recovery, 0.5 % of the samples but ~15 % of the weighted loss, which a
     # collided drone's success no longer depends on (0: keep them)
     drop_after_collision_s: float = 0.0
+    # DART-style action noise: a per-rotor thrust offset of this std (fraction of full thrust) is added to the flown
+    # thrusts of every drone, redrawn every action_noise_hold_s; the labels stay the expert's clean thrusts at the
+    # states so visited (more near misses, each labelled with the expert's recovery; 0: off)
+    action_noise: float = 0.0
+    action_noise_hold_s: float = 0.1
 
 
 @dataclass
@@ -287,6 +293,10 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("dagger.contact_weight", f"must be >= 0, got {d.contact_weight}")
     if d.drop_after_collision_s < 0:
         raise err("dagger.drop_after_collision_s", f"must be >= 0 s, got {d.drop_after_collision_s}")
+    if not 0 <= d.action_noise < 0.5:
+        raise err("dagger.action_noise", f"expected a thrust-fraction std in [0, 0.5), got {d.action_noise}")
+    if not d.action_noise_hold_s > 0:
+        raise err("dagger.action_noise_hold_s", f"must be > 0 s, got {d.action_noise_hold_s}")
     for key in ("bc_weight", "bc_replay_samples", "critic_warmup"):
         if getattr(cfg.ppo, key) < 0:
             raise err(f"ppo.{key}", f"must be >= 0, got {getattr(cfg.ppo, key)}")

@@ -253,7 +253,8 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
             batch = sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization)
             got = collect_dagger(actor, batch, beta=beta, rng=rng, sample_every=d.sample_every, settle_s=d.settle_s,
                                  mix_segment_steps=d.mix_segment_steps, device=device, max_steps=max_steps,
-                                 expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s)
+                                 expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s,
+                                 action_noise=d.action_noise, action_noise_hold_s=d.action_noise_hold_s)
             data.add(got.obs, got.target)
             if not warm and not frozen:
                 normalizer.update(got.obs)

@@ -149,14 +149,16 @@ class DaggerData:
 def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Generator, sample_every: int,
                    settle_s: float, mix_segment_steps: int, device: str = "cpu",
                    max_steps: int | None = None, expert_config=None,
-                   drop_after_collision_s: float = 0.0) -> DaggerData:
+                   drop_after_collision_s: float = 0.0, action_noise: float = 0.0,
+                   action_noise_hold_s: float = 0.1) -> DaggerData:
     """Fly `batch` with the mixture: each drone follows the expert (SBC, privileged) with
     probability `beta` (re-drawn every `mix_segment_steps` control steps) else the student
     (the actor on onboard observations). Every `sample_every`-th step the student's observation
     (exactly what the actor consumed) is stored with the expert's thrusts as the label.
     Samples of drones lying on the floor (crashed) are dropped, and those of a drone within
     `drop_after_collision_s` after its latest quad, obstacle or wall collision (0: none). `expert_config`
-    (an SBCConfig, or None for the defaults) configures the expert.
+    (an SBCConfig, or None for the defaults) configures the expert. `action_noise` > 0 adds a per-rotor
+    thrust offset ~ N(0, action_noise), held for `action_noise_hold_s`, to the flown thrusts (not the labels).
     """
     from learn_hil.control import SBCController
     from learn_hil.sim.simulator import Simulator
@@ -176,7 +178,11 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
     last_collision = np.full((w, n), -np.inf)  # control step of each drone's latest collision
     collisions = np.zeros((w, n), np.int64)
     expert_time = student_time = 0.0
+    noise_hold = max(1, int(round(action_noise_hold_s / sim.control_dt_s)))
+    offset = np.zeros((w, n, 4))
     for k in range(n_steps):
+        if action_noise > 0 and k % noise_hold == 0:
+            offset = rng.normal(0.0, action_noise, (w, n, 4))
         if k % mix_segment_steps == 0:
             use_expert = rng.random((w, n)) < beta
         ts = time.perf_counter()
@@ -197,6 +203,8 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
             obs_list.append(student.last_observation.reshape(-1, layout.OBS_DIM)[keep])
             tgt_list.append((2.0 * u_expert.reshape(-1, 4) - 1.0).astype(np.float32)[keep])
         u = u_expert if u_student is None else np.where(use_expert[..., None], u_expert, u_student)
+        if action_noise > 0:
+            u = np.clip(u + offset, 0.0, 1.0)
         sim.step(u)
     obs = np.concatenate(obs_list).astype(np.float32)
     tgt = np.concatenate(tgt_list).astype(np.float32)
