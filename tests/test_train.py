@@ -438,21 +438,28 @@ def test_warm_run_averages_its_late_iterations(tmp_path):
         torch.testing.assert_close(value, (one.state_dict()[name] + two.state_dict()[name]) / 2)
 
 
+def _train_tiny_from_scratch(tmp_path, *, iterations: int, average_from: int):
+    """A few-second run from scratch into tmp_path/run: its summary and every iteration's actor."""
+    from learn_hil.policy.checkpoint import load_checkpoint
+    from learn_hil.train.trainer import train
+
+    cfg_path = tmp_path / "scratch.yaml"
+    cfg_path.write_text("seed: 3\n"
+                        f"dagger: {{iterations: {iterations}, worlds: 1, drones: 3, sample_every: 2, batch_size: 128,\n"
+                        f"         beta0: 0.5, epochs: 1, average_from: {average_from}}}\n"
+                        "scenarios: {weights: {straight-line: 1.0}}\n")
+    summary = train(load_config(cfg_path), tmp_path / "run", max_steps=30, evaluate=False)
+    return summary, [load_checkpoint(tmp_path / "run" / f"dagger_{i:03d}.pt")[0] for i in range(iterations)]
+
+
 def test_run_from_scratch_freezes_its_normalisation_where_averaging_starts(tmp_path):
     """From scratch the normalisation follows the data until dagger.average_from, then stays, so the
     averaged iterations share it and out/average.pt is written (it used to fail at the end of the run)."""
     import torch
 
     from learn_hil.policy.checkpoint import load_checkpoint
-    from learn_hil.train.trainer import train
 
-    cfg_path = tmp_path / "scratch.yaml"
-    cfg_path.write_text("seed: 3\n"
-                        "dagger: {iterations: 4, worlds: 1, drones: 3, sample_every: 2, batch_size: 128,\n"
-                        "         beta0: 0.5, epochs: 1, average_from: 2}\n"
-                        "scenarios: {weights: {straight-line: 1.0}}\n")
-    summary = train(load_config(cfg_path), tmp_path / "run", max_steps=30, evaluate=False)
-    its = [load_checkpoint(tmp_path / "run" / f"dagger_00{i}.pt")[0] for i in range(4)]
+    summary, its = _train_tiny_from_scratch(tmp_path, iterations=4, average_from=2)
     assert not torch.equal(its[0].obs_mean, its[1].obs_mean)  # still following the data
     for late in its[2:]:
         assert torch.equal(late.obs_mean, its[1].obs_mean) and torch.equal(late.obs_std, its[1].obs_std)
@@ -468,15 +475,8 @@ def test_run_from_scratch_averaging_from_iteration_0_still_fits_a_normalisation(
     import torch
 
     from learn_hil.policy.checkpoint import load_checkpoint
-    from learn_hil.train.trainer import train
 
-    cfg_path = tmp_path / "scratch0.yaml"
-    cfg_path.write_text("seed: 3\n"
-                        "dagger: {iterations: 2, worlds: 1, drones: 3, sample_every: 2, batch_size: 128,\n"
-                        "         beta0: 0.5, epochs: 1, average_from: 0}\n"
-                        "scenarios: {weights: {straight-line: 1.0}}\n")
-    train(load_config(cfg_path), tmp_path / "run", max_steps=30, evaluate=False)
-    its = [load_checkpoint(tmp_path / "run" / f"dagger_00{i}.pt")[0] for i in range(2)]
+    _, its = _train_tiny_from_scratch(tmp_path, iterations=2, average_from=0)
     assert not torch.equal(its[0].obs_std, torch.ones(62))
     assert torch.equal(its[1].obs_mean, its[0].obs_mean) and torch.equal(its[1].obs_std, its[0].obs_std)
     assert load_checkpoint(tmp_path / "run" / "average.pt")[1]["averaged_iterations"] == [0, 1]
@@ -578,6 +578,14 @@ def test_action_noise_perturbs_the_flight_not_the_labels():
     np.testing.assert_array_equal(clean.target[:8], noisy.target[:8])  # and the same (clean) labels
     drift = np.abs(clean.obs[-8:] - noisy.obs[-8:]).max()
     assert drift > 1e-2, drift
+    # run_dagger reads the keys from the recipe: its first batch is the noisy one (same seed, same draws)
+    from learn_hil.train.dagger import run_dagger
+
+    d = {**cfg.to_dict()["dagger"], "iterations": 1, "worlds": 1, "drones": 8, "batches_per_iteration": 1,
+         "beta0": 1.0, "sample_every": 3, "settle_s": 0.0, "mix_segment_steps": 50, "epochs": 1}
+    got = run_dagger(config_from_dict({**cfg.to_dict(), "seed": 0, "dagger": d}, "noise"), fresh_actor(seed=0),
+                     max_steps=150, warm=True)
+    np.testing.assert_array_equal(got["dataset"].obs[0], noisy.obs)
     for bad in ({"action_noise": -0.1}, {"action_noise": 0.6}, {"action_noise_hold_s": 0.0}):
         with pytest.raises(TrainConfigError, match=f"dagger.{next(iter(bad))}"):
             config_from_dict({"dagger": bad}, "bad")
