@@ -100,19 +100,22 @@ def test_a_drone_that_stops_answering_ends_the_flight_cleanly(tmp_path):
     safety = dataclasses.replace(mission.safety, link_lost_timeout_s=0.5, on_link_lost="land_all")
     mission = dataclasses.replace(mission, safety=safety)
 
+    ready_at = []
+
     def kill_later(_flight, target):
+        ready_at.append(time.monotonic())
         threading.Timer(3.0, lambda: target.fleet.inject(1, "silent")).start()
 
-    t0 = time.monotonic()
     summary = run_mission(mission, backend="virtual", out_dir=tmp_path, progress=False, base_port=19630,
                           cache_dir=tmp_path / "toc", on_ready=kill_later)
-    wall = time.monotonic() - t0
+    wall = time.monotonic() - ready_at[0]  # from the fleet being ready (connect and TOC time vary with load)
     assert summary.outcome == "aborted" and "cf01" in summary.reason
     by_name = {d.name: d for d in summary.drones}
     assert by_name["cf01"].status == "lost"
     assert by_name["cf00"].status == "landed" and by_name["cf02"].status == "landed"
     assert any("link lost" in e["text"] and e["drone_id"] == 1 for e in summary.events)
-    # Ended by the abort, well before the mission's own end (3 s + 0.5 s + landing).
+    # Ended by the abort, well before the mission's own end (3 s + 0.5 s + landing; un-aborted, the same flight
+    # takes about 12.8 s from ready, this one about 8 s).
     assert wall < 3.0 + 0.5 + mission.safety.land_duration_s + 5.0
     from learn_hil.telemetry import read_recording
 
