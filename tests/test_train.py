@@ -589,3 +589,43 @@ def test_action_noise_perturbs_the_flight_not_the_labels():
     for bad in ({"action_noise": -0.1}, {"action_noise": 0.6}, {"action_noise_hold_s": 0.0}):
         with pytest.raises(TrainConfigError, match=f"dagger.{next(iter(bad))}"):
             config_from_dict({"dagger": bad}, "bad")
+
+
+def test_dense_sampling_adds_every_step_near_contact():
+    """dagger.dense_tof_m / dense_neighbor_m: between the sample_every-th steps, the states of drones within range
+    are stored too. The flight is the same (no extra draws), so the plain run's samples are all there, and every
+    extra one is near an obstacle or neighbor; run_dagger reads the keys."""
+    import torch
+
+    from learn_hil.policy.checkpoint import fresh_actor
+    from learn_hil.train.config import expert_config
+    from learn_hil.train.dagger import run_dagger
+    from learn_hil.train.rollout import collect_dagger, encounter_mask, sample_batch
+
+    torch.set_num_threads(1)
+    cfg = config_from_dict({"scenarios": {"weights": {"swap-goal": 1.0}},
+                            "dagger": {"dense_tof_m": 0.49, "dense_neighbor_m": 0.0}}, "dense")
+    runs = []
+    for tof_m, nbr_m in ((0.0, 0.0), (cfg.dagger.dense_tof_m, cfg.dagger.dense_neighbor_m)):
+        rng = np.random.default_rng(0)
+        batch = sample_batch(rng, 1, 8, cfg.scenarios, cfg.randomization)
+        runs.append(collect_dagger(fresh_actor(seed=0), batch, beta=0.5, rng=rng, sample_every=3, settle_s=0.0,
+                                   mix_segment_steps=50, max_steps=150, expert_config=expert_config(cfg),
+                                   dense_tof_m=tof_m, dense_neighbor_m=nbr_m))
+    plain, dense = runs
+    assert plain.stats["dense_samples"] == 0
+    extra = dense.stats["dense_samples"]
+    assert extra > 0 and len(dense.obs) == len(plain.obs) + extra
+    rows = {r.tobytes() for r in plain.obs}
+    added = np.array([r for r in dense.obs if r.tobytes() not in rows])
+    assert {r.tobytes() for r in dense.obs} >= rows  # the same flight: every plain sample is there
+    assert len(added) == extra and encounter_mask(added, 0.49, 0.0).all()
+    assert not encounter_mask(plain.obs, 0.49, 0.0).all()  # the range selects: not every state is near
+    d = {**cfg.to_dict()["dagger"], "iterations": 2, "worlds": 1, "drones": 8, "batches_per_iteration": 1,
+         "beta0": 0.5, "beta_decay": 1.0, "sample_every": 3, "settle_s": 0.0, "mix_segment_steps": 50, "epochs": 1}
+    got = run_dagger(config_from_dict({**cfg.to_dict(), "seed": 0, "dagger": d}, "dense"), fresh_actor(seed=0),
+                     max_steps=150, warm=True)
+    np.testing.assert_array_equal(got["dataset"].obs[0], dense.obs)
+    for bad in ({"dense_tof_m": -0.1}, {"dense_neighbor_m": 3.0}):
+        with pytest.raises(TrainConfigError, match=f"dagger.{next(iter(bad))}"):
+            config_from_dict({"dagger": bad}, "bad")

@@ -11,7 +11,7 @@ naming the file and the dotted key::
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
              contact_neighbor_m, reservoir_samples, average_from, average_epochs, drop_after_collision_s,
-             action_noise, action_noise_hold_s}
+             action_noise, action_noise_hold_s, dense_tof_m, dense_neighbor_m}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
@@ -94,6 +94,11 @@ class DaggerConfig:
     # states so visited (more near misses, each labelled with the expert's recovery; 0: off)
     action_noise: float = 0.0
     action_noise_hold_s: float = 0.1
+    # dense sampling near contact: the samples of drones whose ToF minimum range is below dense_tof_m or whose
+    # nearest neighbor is closer than dense_neighbor_m are stored at every control step, not every sample_every-th
+    # (the expert's labels there vary sharply and the states are rare: more of them, not only more weight; 0: off)
+    dense_tof_m: float = 0.0
+    dense_neighbor_m: float = 0.0
 
 
 @dataclass
@@ -297,6 +302,9 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("dagger.action_noise", f"expected a thrust-fraction std in [0, 0.5), got {d.action_noise}")
     if not d.action_noise_hold_s > 0:
         raise err("dagger.action_noise_hold_s", f"must be > 0 s, got {d.action_noise_hold_s}")
+    for key in ("dense_tof_m", "dense_neighbor_m"):
+        if not 0 <= getattr(d, key) <= 2.0:
+            raise err(f"dagger.{key}", f"expected a range in [0, 2] m (0: off), got {getattr(d, key)}")
     for key in ("bc_weight", "bc_replay_samples", "critic_warmup"):
         if getattr(cfg.ppo, key) < 0:
             raise err(f"ppo.{key}", f"must be >= 0, got {getattr(cfg.ppo, key)}")

@@ -34,7 +34,7 @@ import numpy as np
 from learn_hil.onboard import layout
 from learn_hil.sim.params import MIXER
 from learn_hil.train.config import TrainConfig
-from learn_hil.train.rollout import collect_dagger, sample_batch
+from learn_hil.train.rollout import collect_dagger, encounter_mask, nearest_ranges, sample_batch
 
 SATURATION = 1.0 - 1e-6
 
@@ -65,19 +65,6 @@ def imitation_loss(raw, target, kind: str = "mse-clip", weight=None, tilt_weight
         return torch.mean(err**2)
     per_sample = torch.mean(err**2, dim=-1)
     return torch.sum(per_sample * weight) / torch.clamp(torch.sum(weight), min=1e-12)
-
-
-def nearest_ranges(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Raw observations (M, 62) -> (ToF minimum range (M,), nearest neighbor distance |dp| (M,))."""
-    dp = obs[:, layout.NEIGHBOR_SLICE][:, 0:3]  # nearest neighbor first
-    return obs[:, layout.TOF_SLICE].min(axis=1), np.linalg.norm(dp, axis=1)
-
-
-def encounter_mask(obs: np.ndarray, tof_m: float, neighbor_m: float, ranges=None) -> np.ndarray:
-    """(M,) bool: raw observations (M, 62) near an obstacle (ToF min < tof_m) or a neighbor (|dp| < neighbor_m);
-    `ranges`: `nearest_ranges(obs)` when already computed."""
-    tof_min, nbr_m = nearest_ranges(obs) if ranges is None else ranges
-    return (tof_min < tof_m) | (nbr_m < neighbor_m)
 
 
 def sample_weights(obs: np.ndarray, d) -> np.ndarray | None:
@@ -254,7 +241,8 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
             got = collect_dagger(actor, batch, beta=beta, rng=rng, sample_every=d.sample_every, settle_s=d.settle_s,
                                  mix_segment_steps=d.mix_segment_steps, device=device, max_steps=max_steps,
                                  expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s,
-                                 action_noise=d.action_noise, action_noise_hold_s=d.action_noise_hold_s)
+                                 action_noise=d.action_noise, action_noise_hold_s=d.action_noise_hold_s,
+                                 dense_tof_m=d.dense_tof_m, dense_neighbor_m=d.dense_neighbor_m)
             data.add(got.obs, got.target)
             if not warm and not frozen:
                 normalizer.update(got.obs)

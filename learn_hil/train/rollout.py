@@ -109,6 +109,19 @@ def sample_batch(rng: np.random.Generator, n_worlds: int, n_drones: int, sc: Sce
     return RolloutBatch(missions, randomized_params(rng, dr), radio, kind, int(rng.integers(2**31)))
 
 
+def nearest_ranges(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Raw observations (M, 62) -> (ToF minimum range (M,), nearest neighbor distance |dp| (M,))."""
+    dp = obs[:, layout.NEIGHBOR_SLICE][:, 0:3]  # nearest neighbor first
+    return obs[:, layout.TOF_SLICE].min(axis=1), np.linalg.norm(dp, axis=1)
+
+
+def encounter_mask(obs: np.ndarray, tof_m: float, neighbor_m: float, ranges=None) -> np.ndarray:
+    """(M,) bool: raw observations (M, 62) near an obstacle (ToF min < tof_m) or a neighbor (|dp| < neighbor_m);
+    `ranges`: `nearest_ranges(obs)` when already computed."""
+    tof_min, nbr_m = nearest_ranges(obs) if ranges is None else ranges
+    return (tof_min < tof_m) | (nbr_m < neighbor_m)
+
+
 class FastStudent:
     """The actor on `sim.observe()`, one full forward per control step.
 
@@ -150,7 +163,8 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
                    settle_s: float, mix_segment_steps: int, device: str = "cpu",
                    max_steps: int | None = None, expert_config=None,
                    drop_after_collision_s: float = 0.0, action_noise: float = 0.0,
-                   action_noise_hold_s: float = 0.1) -> DaggerData:
+                   action_noise_hold_s: float = 0.1, dense_tof_m: float = 0.0,
+                   dense_neighbor_m: float = 0.0) -> DaggerData:
     """Fly `batch` with the mixture: each drone follows the expert (SBC, privileged) with
     probability `beta` (re-drawn every `mix_segment_steps` control steps) else the student
     (the actor on onboard observations). Every `sample_every`-th step the student's observation
@@ -159,6 +173,10 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
     `drop_after_collision_s` after its latest quad, obstacle or wall collision (0: none). `expert_config`
     (an SBCConfig, or None for the defaults) configures the expert. `action_noise` > 0 adds a per-rotor
     thrust offset ~ N(0, action_noise), held for `action_noise_hold_s`, to the flown thrusts (not the labels).
+    Dense sampling near contact: between the `sample_every`-th steps, the samples of drones whose ToF minimum
+    range is below `dense_tof_m` or whose nearest neighbor is closer than `dense_neighbor_m` are stored too
+    (0 and 0: off; only while the student observes every step, beta < 1), so the rare last centimetres get every
+    control step's state, not every third.
     """
     from learn_hil.control import SBCController
     from learn_hil.sim.simulator import Simulator
@@ -179,6 +197,8 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
     collisions = np.zeros((w, n), np.int64)
     expert_time = student_time = 0.0
     noise_hold = max(1, int(round(action_noise_hold_s / sim.control_dt_s)))
+    dense = dense_tof_m > 0 or dense_neighbor_m > 0
+    dense_samples = 0
     offset = np.zeros((w, n, 4))
     for k in range(n_steps):
         if action_noise > 0 and k % noise_hold == 0:
@@ -196,10 +216,15 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
             now = c.qq_collisions + c.qo_collisions + c.wall_collisions
             last_collision[now > collisions] = k
             collisions = now
-        if k % sample_every == 0:
+        dense_step = dense and k % sample_every != 0 and u_student is not None
+        if k % sample_every == 0 or dense_step:
             keep = ~sim.contacts.crashed.reshape(-1)
             if drop_steps > 0:
                 keep &= (k - last_collision).reshape(-1) > drop_steps
+            if dense_step:
+                keep &= encounter_mask(student.last_observation.reshape(-1, layout.OBS_DIM), dense_tof_m,
+                                       dense_neighbor_m)
+                dense_samples += int(keep.sum())
             obs_list.append(student.last_observation.reshape(-1, layout.OBS_DIM)[keep])
             tgt_list.append((2.0 * u_expert.reshape(-1, 4) - 1.0).astype(np.float32)[keep])
         u = u_expert if u_student is None else np.where(use_expert[..., None], u_expert, u_student)
@@ -210,7 +235,7 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
     tgt = np.concatenate(tgt_list).astype(np.float32)
     wall = time.perf_counter() - t0
     stats = {"kind": batch.kind, "beta": beta, "steps": n_steps, "drone_steps": n_steps * w * n,
-             "samples": len(obs), "wall_s": wall, "drone_steps_per_s": n_steps * w * n / wall,
+             "samples": len(obs), "dense_samples": dense_samples, "wall_s": wall, "drone_steps_per_s": n_steps * w * n / wall,
              "expert_s": expert_time, "student_s": student_time,
              "qq": float((sim.contacts.qq_collisions > 0).mean()), "qo": float((sim.contacts.qo_collisions > 0).mean()),
              "crashed": float(sim.contacts.crashed.mean()), "qp_infeasible": int(expert.infeasible_count)}

@@ -1,0 +1,16 @@
+# Experiment: dense sampling near contact. An offline test (2026-12-13, eleventh session) showed the student's
+# residual is in the last centimetres and is a matter of too few samples there: on held-out worlds the contact tier
+# (ToF < 0.12 m) costs 0.0094 against 0.0007 beyond 0.3 m; a warm-started network given more input (an inverse-range
+# ToF feature, the previous ToF frame, or even the true state error and the true nearest obstacle surfaces) does
+# not lower it (0.0091-0.0093), and a wide MLP on all of it fits it to 0.0067 on its training worlds but 0.0101 on
+# held-out ones. So this leg stores the states of drones within the contact radii (dagger.dense_tof_m /
+# dense_neighbor_m = contact_tof_m / contact_neighbor_m) at every control step, not every third: three times the
+# contact-tier samples at the same rollout cost. One leg of the shipped recipe from 57348104, seed 40:
+#   learn-hil train learn_hil/policies/dense12_train.yaml --out /work/train_dense12
+base: default_train.yaml  # this recipe, with the keys below changed
+seed: 40
+init_checkpoint: default.pt
+init_checkpoint_hash: '57348104'
+dagger:
+  dense_tof_m: 0.12
+  dense_neighbor_m: 0.15
