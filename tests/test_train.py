@@ -629,3 +629,30 @@ def test_dense_sampling_adds_every_step_near_contact():
     for bad in ({"dense_tof_m": -0.1}, {"dense_neighbor_m": 3.0}):
         with pytest.raises(TrainConfigError, match=f"dagger.{next(iter(bad))}"):
             config_from_dict({"dagger": bad}, "bad")
+
+
+def test_parallel_rollouts_give_the_same_run(tmp_path):
+    """train(workers=2) flies each iteration's rollout batches in two processes; everything random is drawn before
+    (rollout.plan_rollout), so every iteration's weights hash the same as the one-process run's, with action noise
+    (its draws are interleaved with the mixing draws) and from scratch (the normalisation follows the data)."""
+    from learn_hil.train.trainer import train
+
+    cfg_path = tmp_path / "par.yaml"
+    cfg_path.write_text("seed: 5\n"
+                        "dagger: {iterations: 2, worlds: 1, drones: 3, batches_per_iteration: 3, sample_every: 2,\n"
+                        "         batch_size: 128, beta0: 0.5, epochs: 1, action_noise: 0.03, mix_segment_steps: 10}\n"
+                        "scenarios: {weights: {straight-line: 0.5, swap-goal: 0.5}}\n")
+    cfg = load_config(cfg_path)
+    hashes = []
+    for workers in (1, 2):
+        summary = train(cfg, tmp_path / f"w{workers}", max_steps=40, evaluate=False, workers=workers)
+        hashes.append([h["samples_new"] for h in summary["dagger"]] +
+                      [read_hash(tmp_path / f"w{workers}" / f"dagger_{i:03d}.pt") for i in range(2)])
+    assert hashes[0] == hashes[1]
+    assert hashes[0][2] != hashes[0][3]  # and the run trains: the two iterations differ
+
+
+def read_hash(path):
+    from learn_hil.policy.checkpoint import load_checkpoint
+
+    return load_checkpoint(path)[1]["hash"]

@@ -28,6 +28,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                   out: Path = typer.Option(Path("train_runs/latest"), "--out", help="output directory"),
                   seed: int | None = typer.Option(None, help="override the config's seed"),
                   no_eval: bool = typer.Option(False, "--no-eval", help="skip held-out evaluation"),
+                  workers: int | None = typer.Option(None, help="processes flying each iteration's rollout batches "
+                                                                 "(default: cores; the same samples for any count)"),
                   json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
                   show_config: bool = typer.Option(False, "--show-config",
                                                    help="print the resolved recipe (base: chain merged) and exit")) -> None:
@@ -35,10 +37,12 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         from tqdm import tqdm
 
         from learn_hil.train.config import TrainConfigError, load_config
-        from learn_hil.train.trainer import train, with_seed
+        from learn_hil.train.trainer import default_workers, train, with_seed
 
         if device is not None and device not in ("cpu", "cuda"):
             raise TrainConfigError(f"--device: expected cpu or cuda, got {device!r}")
+        if workers is not None and workers < 1:
+            raise TrainConfigError(f"--workers: expected a count >= 1, got {workers}")
         cfg = with_seed(load_config(config), seed)
         if show_config:
             print(cfg.to_yaml(), end="")
@@ -55,7 +59,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             bar.write(f"[{record['stage']} {record['iteration']:3d}] {_fmt(record)} "
                       f"t={record.get('elapsed_total_s', 0):.0f}s")
 
-        summary = train(cfg, out, device=device, progress=progress, evaluate=not no_eval)
+        summary = train(cfg, out, device=device, progress=progress, evaluate=not no_eval,
+                        workers=default_workers(cfg) if workers is None else workers)
         bar.close()
         if json:
             print_json({"out": str(out), "best": summary["best"], "train_s": summary["train_s"],

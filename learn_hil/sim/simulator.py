@@ -32,6 +32,20 @@ from learn_hil.sim.params import CF21, TOF_NOISE_M, QuadParams
 from learn_hil.sim.radio import Radio, RadioConfig
 from learn_hil.sim.world import obstacle_arrays
 
+CONTROL_EVERY = 2  # physics steps of dt_s per control step (the default)
+
+
+def plan_worlds(missions: list[Mission]) -> list[dict]:
+    """The min-snap trajectories of every world's fleet, as `Simulator(trajectories=...)` takes them."""
+    from learn_hil.trajectory import plan_mission
+
+    return [plan_mission(m) for m in missions]
+
+
+def fleet_duration_s(missions: list[Mission], trajectories: list[dict]) -> float:
+    """The longest trajectory of all worlds' fleets (`Simulator.trajectory_duration_s`)."""
+    return float(max(trajectories[k][d.id].total_duration_s for k, m in enumerate(missions) for d in m.fleet))
+
 
 class Simulator:
     """Vectorised simulator; see the module docstring and TEAM.md for the attribute contract.
@@ -44,10 +58,10 @@ class Simulator:
     """
 
     def __init__(self, missions: list[Mission] | Mission, *, seed: int = 0, dt_s: float = layout.SIM_DT_S,
-                 control_every: int = 2, radio: RadioConfig | None = None, noise: bool = True,
+                 control_every: int = CONTROL_EVERY, radio: RadioConfig | None = None, noise: bool = True,
                  tof: bool = True, collisions: bool = True, params: QuadParams = CF21,
                  trajectories: list[dict] | None = None):
-        from learn_hil.trajectory import TrajectoryBatch, plan_mission
+        from learn_hil.trajectory import TrajectoryBatch
 
         self.missions = [missions] if isinstance(missions, Mission) else list(missions)
         if not self.missions:
@@ -76,11 +90,11 @@ class Simulator:
         self.drone_ids = np.array([[d.id for d in m.fleet] for m in self.missions])
         # trajectories, flattened world-major
         if trajectories is None:
-            trajectories = [plan_mission(m) for m in self.missions]
+            trajectories = plan_worlds(self.missions)
         self.trajectories = trajectories
         trajs = [trajectories[k][d.id] for k, m in enumerate(self.missions) for d in m.fleet]
         self.trajectory_batch = TrajectoryBatch.stack(trajs)
-        self.trajectory_duration_s = float(np.max(self.trajectory_batch.total_s))
+        self.trajectory_duration_s = fleet_duration_s(self.missions, trajectories)
         self._goals = GoalCache(self.trajectory_batch, self.dt_s * self.control_every)
         # world
         self.room_size_m = np.array([m.world.room_size_m for m in self.missions], dtype=float)

@@ -34,7 +34,7 @@ import numpy as np
 from learn_hil.onboard import layout
 from learn_hil.sim.params import MIXER
 from learn_hil.train.config import TrainConfig
-from learn_hil.train.rollout import collect_dagger, encounter_mask, nearest_ranges, sample_batch
+from learn_hil.train.rollout import encounter_mask, fly_rollouts, nearest_ranges, plan_rollout, sample_batch
 
 SATURATION = 1.0 - 1e-6
 
@@ -211,11 +211,12 @@ def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device
 
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
                on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None,
-               warm: bool = False, on_epoch: Callable[[int, int], None] | None = None) -> dict:
+               warm: bool = False, on_epoch: Callable[[int, int], None] | None = None, pool=None) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
     curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
     of each rollout (tests). `warm`: the actor is a warm start whose normalisation stays frozen; from
-    scratch it follows the data until iteration `dagger.average_from` (when set), then stays.
+    scratch it follows the data until iteration `dagger.average_from` (when set), then stays. `pool`
+    (`rollout.rollout_pool`): the iteration's rollout batches fly there in parallel, with the same samples.
     Returns a summary (with the aggregate `dataset`)."""
     from learn_hil.policy.normalization import RunningNormalizer
     from learn_hil.train.config import expert_config
@@ -236,13 +237,13 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         t_it = time.perf_counter()
         roll_stats = []
         fresh_obs, fresh_tgt = [], []
-        for _ in range(d.batches_per_iteration):
-            batch = sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization)
-            got = collect_dagger(actor, batch, beta=beta, rng=rng, sample_every=d.sample_every, settle_s=d.settle_s,
-                                 mix_segment_steps=d.mix_segment_steps, device=device, max_steps=max_steps,
-                                 expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s,
-                                 action_noise=d.action_noise, action_noise_hold_s=d.action_noise_hold_s,
-                                 dense_tof_m=d.dense_tof_m, dense_neighbor_m=d.dense_neighbor_m)
+        jobs = [plan_rollout(sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization), beta=beta,
+                             rng=rng, settle_s=d.settle_s, mix_segment_steps=d.mix_segment_steps, max_steps=max_steps,
+                             action_noise=d.action_noise, action_noise_hold_s=d.action_noise_hold_s)
+                for _ in range(d.batches_per_iteration)]
+        for got in fly_rollouts(actor, jobs, pool, device=device, sample_every=d.sample_every,
+                                expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s,
+                                dense_tof_m=d.dense_tof_m, dense_neighbor_m=d.dense_neighbor_m):
             data.add(got.obs, got.target)
             if not warm and not frozen:
                 normalizer.update(got.obs)

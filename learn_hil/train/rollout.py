@@ -159,6 +159,47 @@ class DaggerData:
     stats: dict
 
 
+@dataclass
+class RolloutJob:
+    """A rollout batch with everything random about its flight drawn: the worlds' trajectories, the number of
+    control steps, the expert/student choice of each drone per mixing segment, and the action-noise offsets.
+    Drawn in the main process in a fixed order (`plan_rollout`), so flying jobs in any process or order
+    (`fly_rollout`) gives the same samples as flying them one after another."""
+
+    batch: RolloutBatch
+    trajectories: list[dict]
+    n_steps: int
+    beta: float
+    mix_segment_steps: int
+    use_expert: np.ndarray  # (segments, W, N) bool: segment k // mix_segment_steps
+    noise_hold_steps: int
+    noise: np.ndarray | None  # (holds, W, N, 4) thrust offsets, None: no action noise
+
+
+def plan_rollout(batch: RolloutBatch, *, beta: float, rng: np.random.Generator, settle_s: float,
+                 mix_segment_steps: int, max_steps: int | None = None, action_noise: float = 0.0,
+                 action_noise_hold_s: float = 0.1) -> RolloutJob:
+    """Draw the flight of `batch` from `rng`: the draws of a step-by-step flight (at step k the noise offsets
+    when k % hold == 0, then the expert choice when k % mix_segment_steps == 0), in that order."""
+    from learn_hil.sim.simulator import CONTROL_EVERY, fleet_duration_s, plan_worlds
+
+    trajectories = plan_worlds(batch.missions)
+    control_dt_s = layout.SIM_DT_S * CONTROL_EVERY
+    n_steps = int(round((fleet_duration_s(batch.missions, trajectories) + settle_s) / control_dt_s))
+    if max_steps is not None:
+        n_steps = min(n_steps, int(max_steps))
+    w, n = len(batch.missions), len(batch.missions[0].fleet)
+    hold = max(1, int(round(action_noise_hold_s / control_dt_s)))
+    masks, offsets = [], []
+    for k in range(n_steps):
+        if action_noise > 0 and k % hold == 0:
+            offsets.append(rng.normal(0.0, action_noise, (w, n, 4)))
+        if k % mix_segment_steps == 0:
+            masks.append(rng.random((w, n)) < beta)
+    return RolloutJob(batch, trajectories, n_steps, beta, mix_segment_steps, np.array(masks), hold,
+                      np.array(offsets) if offsets else None)
+
+
 def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Generator, sample_every: int,
                    settle_s: float, mix_segment_steps: int, device: str = "cpu",
                    max_steps: int | None = None, expert_config=None,
@@ -167,12 +208,23 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
                    dense_neighbor_m: float = 0.0) -> DaggerData:
     """Fly `batch` with the mixture: each drone follows the expert (SBC, privileged) with
     probability `beta` (re-drawn every `mix_segment_steps` control steps) else the student
-    (the actor on onboard observations). Every `sample_every`-th step the student's observation
+    (the actor on onboard observations). `plan_rollout` then `fly_rollout`; see both."""
+    job = plan_rollout(batch, beta=beta, rng=rng, settle_s=settle_s, mix_segment_steps=mix_segment_steps,
+                       max_steps=max_steps, action_noise=action_noise, action_noise_hold_s=action_noise_hold_s)
+    return fly_rollout(actor, job, sample_every=sample_every, device=device, expert_config=expert_config,
+                       drop_after_collision_s=drop_after_collision_s, dense_tof_m=dense_tof_m,
+                       dense_neighbor_m=dense_neighbor_m)
+
+
+def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu", expert_config=None,
+                drop_after_collision_s: float = 0.0, dense_tof_m: float = 0.0,
+                dense_neighbor_m: float = 0.0) -> DaggerData:
+    """Fly a drawn rollout. Every `sample_every`-th step the student's observation
     (exactly what the actor consumed) is stored with the expert's thrusts as the label.
     Samples of drones lying on the floor (crashed) are dropped, and those of a drone within
     `drop_after_collision_s` after its latest quad, obstacle or wall collision (0: none). `expert_config`
-    (an SBCConfig, or None for the defaults) configures the expert. `action_noise` > 0 adds a per-rotor
-    thrust offset ~ N(0, action_noise), held for `action_noise_hold_s`, to the flown thrusts (not the labels).
+    (an SBCConfig, or None for the defaults) configures the expert. The job's action noise (a per-rotor
+    thrust offset, held for its hold steps) is added to the flown thrusts, not the labels.
     Dense sampling near contact: between the `sample_every`-th steps, the samples of drones whose ToF minimum
     range is below `dense_tof_m` or whose nearest neighbor is closer than `dense_neighbor_m` are stored too
     (0 and 0: off; only while the student observes every step, beta < 1), so the rare last centimetres get every
@@ -182,29 +234,23 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
     from learn_hil.sim.simulator import Simulator
 
     t0 = time.perf_counter()
-    sim = Simulator(batch.missions, seed=batch.seed, params=batch.params, radio=batch.radio)
+    batch, beta = job.batch, job.beta
+    sim = Simulator(batch.missions, seed=batch.seed, params=batch.params, radio=batch.radio,
+                    trajectories=job.trajectories)
     expert = SBCController(expert_config)
     expert.reset(sim)
     student = FastStudent(actor, device)
     w, n = sim.shape
-    n_steps = int(round((sim.trajectory_duration_s + settle_s) / sim.control_dt_s))
-    if max_steps is not None:
-        n_steps = min(n_steps, int(max_steps))
+    n_steps = job.n_steps
     obs_list, tgt_list = [], []
-    use_expert = np.ones((w, n), bool)
     drop_steps = drop_after_collision_s / sim.control_dt_s
     last_collision = np.full((w, n), -np.inf)  # control step of each drone's latest collision
     collisions = np.zeros((w, n), np.int64)
     expert_time = student_time = 0.0
-    noise_hold = max(1, int(round(action_noise_hold_s / sim.control_dt_s)))
     dense = dense_tof_m > 0 or dense_neighbor_m > 0
     dense_samples = 0
-    offset = np.zeros((w, n, 4))
     for k in range(n_steps):
-        if action_noise > 0 and k % noise_hold == 0:
-            offset = rng.normal(0.0, action_noise, (w, n, 4))
-        if k % mix_segment_steps == 0:
-            use_expert = rng.random((w, n)) < beta
+        use_expert = job.use_expert[k // job.mix_segment_steps]
         ts = time.perf_counter()
         u_student = student.act(sim) if beta < 1.0 or k % sample_every == 0 else None
         te = time.perf_counter()
@@ -228,8 +274,8 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
             obs_list.append(student.last_observation.reshape(-1, layout.OBS_DIM)[keep])
             tgt_list.append((2.0 * u_expert.reshape(-1, 4) - 1.0).astype(np.float32)[keep])
         u = u_expert if u_student is None else np.where(use_expert[..., None], u_expert, u_student)
-        if action_noise > 0:
-            u = np.clip(u + offset, 0.0, 1.0)
+        if job.noise is not None:
+            u = np.clip(u + job.noise[k // job.noise_hold_steps], 0.0, 1.0)
         sim.step(u)
     obs = np.concatenate(obs_list).astype(np.float32)
     tgt = np.concatenate(tgt_list).astype(np.float32)
@@ -240,3 +286,38 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
              "qq": float((sim.contacts.qq_collisions > 0).mean()), "qo": float((sim.contacts.qo_collisions > 0).mean()),
              "crashed": float(sim.contacts.crashed.mean()), "qp_infeasible": int(expert.infeasible_count)}
     return DaggerData(obs, tgt, stats)
+
+
+def fly_rollouts(actor, jobs: list[RolloutJob], pool=None, *, device: str = "cpu", **fly_kwargs):
+    """Yield the DaggerData of each job, in order: one after another here, or all at once in `pool` (a
+    `concurrent.futures` process pool; the workers fly a copy of the actor on the CPU). The samples are the
+    same either way: everything random was drawn into the jobs."""
+    if pool is None:
+        for job in jobs:
+            yield fly_rollout(actor, job, device=device, **fly_kwargs)
+        return
+    state = {"hidden": actor.hidden, "state_dict": {k: v.detach().cpu() for k, v in actor.state_dict().items()}}
+    futures = [pool.submit(_fly_in_worker, state, job, fly_kwargs) for job in jobs]
+    for future in futures:
+        yield future.result()
+
+
+def _fly_in_worker(state: dict, job: RolloutJob, fly_kwargs: dict) -> DaggerData:
+    import torch
+
+    from learn_hil.policy.checkpoint import fresh_actor
+
+    torch.set_num_threads(1)
+    actor = fresh_actor(hidden=state["hidden"])
+    actor.load_state_dict(state["state_dict"])
+    return fly_rollout(actor, job, **fly_kwargs)
+
+
+def rollout_pool(workers: int):
+    """A process pool of `workers` for `fly_rollouts` (spawned: no forked torch state), or None for <= 1."""
+    if workers <= 1:
+        return None
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    return ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))

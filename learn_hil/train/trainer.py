@@ -60,8 +60,9 @@ def flat_eval(result: dict) -> dict:
 
 def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
           progress: Callable[[str, dict], None] | None = None, max_steps: int | None = None,
-          evaluate: bool = True) -> dict:
+          evaluate: bool = True, workers: int = 1) -> dict:
     """Run the configured stages; returns the summary dict (also written to out/summary.json).
+    `workers` > 1: each DAgger iteration's rollout batches fly in that many processes at once (same samples).
 
     progress(event, record) is called with event "batch" (a rollout finished) and "iteration".
     """
@@ -70,6 +71,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
     from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
     from learn_hil.train.dagger import run_dagger
     from learn_hil.train.evaluate import evaluate_policy, hover_error, score
+    from learn_hil.train.rollout import rollout_pool
 
     torch.set_num_threads(1)  # tiny networks: one thread is fastest (and the cores are shared)
     torch.manual_seed(cfg.seed)
@@ -145,9 +147,14 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
             actor.to(device)
 
     summary: dict = {"config": cfg.to_dict()}
-    stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
-                        max_steps=max_steps, warm=cfg.init_checkpoint is not None,
-                        on_epoch=on_epoch if cfg.dagger.average_epochs else None)
+    pool = rollout_pool(min(workers, cfg.dagger.batches_per_iteration))
+    try:
+        stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
+                            max_steps=max_steps, warm=cfg.init_checkpoint is not None,
+                            on_epoch=on_epoch if cfg.dagger.average_epochs else None, pool=pool)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
     summary["dagger"] = stage1["history"]
     if cfg.dagger.average_from is not None:
         summary["average"] = write_average(cfg, out, init_meta, evaluate)
@@ -195,6 +202,13 @@ def write_average(cfg: TrainConfig, out: Path, init_meta: dict, evaluate: bool) 
 
 def epoch_path(out: Path, iteration: int, epoch: int) -> Path:
     return out / "epochs" / f"dagger_{iteration:03d}_e{epoch:02d}.pt"
+
+
+def default_workers(cfg: TrainConfig) -> int:
+    """Rollout processes by default: one per core, at most one per rollout batch of an iteration."""
+    import os
+
+    return max(1, min(os.cpu_count() or 1, cfg.dagger.batches_per_iteration))
 
 
 def with_seed(cfg: TrainConfig, seed: int | None) -> TrainConfig:
