@@ -656,34 +656,3 @@ def read_hash(path):
     from learn_hil.policy.checkpoint import load_checkpoint
 
     return load_checkpoint(path)[1]["hash"]
-
-
-def test_sharded_fitting_is_the_same_for_any_thread_count_and_close_to_unsharded():
-    """dagger.fit_shards: the minibatch gradient summed over slices. 1 and 2 threads give bit-identical weights;
-    against the unsharded fit they agree to rounding (the same gradient), for weighted and unweighted losses."""
-    import copy
-
-    import torch
-
-    from learn_hil.train.dagger import fit
-
-    torch.set_num_threads(1)
-    base = _perturbed_shipped_actor()
-    gen = np.random.default_rng(0)
-    obs = base.obs_mean.numpy() + gen.normal(size=(3000, 62)).astype(np.float32) * base.obs_std.numpy()
-    target = np.clip(gen.normal(size=(3000, 4)), -1, 1).astype(np.float32)
-    weight = gen.uniform(1, 10, 3000).astype(np.float32)
-    for w in (weight, None):
-        nets = []
-        for shards, threads in ((1, 1), (3, 1), (3, 2)):
-            net = copy.deepcopy(base)
-            fit(net, obs, target, epochs=2, batch_size=512, lr=1e-3, weight_decay=0.0, loss_kind="mse-clip",
-                rng=np.random.default_rng(1), weight=w, shards=shards, threads=threads)
-            nets.append(net.state_dict())
-        for name in nets[0]:
-            assert torch.equal(nets[1][name], nets[2][name]), name  # any thread count: the same bits
-            torch.testing.assert_close(nets[1][name], nets[0][name], rtol=0, atol=1e-4)  # the same gradient
-        moved = max(float((nets[1][k] - base.state_dict()[k]).abs().max()) for k in nets[0])
-        assert moved > 1e-3  # and it trained
-    with pytest.raises(TrainConfigError, match="dagger.fit_shards"):
-        config_from_dict({"dagger": {"fit_shards": 0}}, "bad")

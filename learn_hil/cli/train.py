@@ -28,9 +28,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                   out: Path = typer.Option(Path("train_runs/latest"), "--out", help="output directory"),
                   seed: int | None = typer.Option(None, help="override the config's seed"),
                   no_eval: bool = typer.Option(False, "--no-eval", help="skip held-out evaluation"),
-                  workers: int | None = typer.Option(None, help="processes flying each iteration's rollout batches and "
-                                                                 "threads fitting dagger.fit_shards slices (default: "
-                                                                 "cores; the same weights for any count)"),
+                  workers: int | None = typer.Option(None, help="processes flying each iteration's rollout batches "
+                                                                 "(default: cores; the same samples for any count)"),
                   json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
                   show_config: bool = typer.Option(False, "--show-config",
                                                    help="print the resolved recipe (base: chain merged) and exit")) -> None:
@@ -61,7 +60,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                       f"t={record.get('elapsed_total_s', 0):.0f}s")
 
         summary = train(cfg, out, device=device, progress=progress, evaluate=not no_eval,
-                        workers=default_workers() if workers is None else workers)
+                        workers=default_workers(cfg) if workers is None else workers)
         bar.close()
         if json:
             print_json({"out": str(out), "best": summary["best"], "train_s": summary["train_s"],

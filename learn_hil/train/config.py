@@ -11,7 +11,7 @@ naming the file and the dotted key::
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
              contact_neighbor_m, reservoir_samples, average_from, average_epochs, drop_after_collision_s,
-             action_noise, action_noise_hold_s, dense_tof_m, dense_neighbor_m, fit_shards}
+             action_noise, action_noise_hold_s, dense_tof_m, dense_neighbor_m}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
@@ -99,10 +99,6 @@ class DaggerConfig:
     # (the expert's labels there vary sharply and the states are rare: more of them, not only more weight; 0: off)
     dense_tof_m: float = 0.0
     dense_neighbor_m: float = 0.0
-    # each minibatch's gradient is summed over this many slices, which `learn-hil train --workers` computes at once
-    # (2 on two cores: the fitting about twice as fast); the weights are the same for any worker count, and equal to
-    # fit_shards 1's up to rounding, so a recipe's shard count is part of what rebuilds it bit for bit
-    fit_shards: int = 1
 
 
 @dataclass
@@ -306,8 +302,6 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("dagger.action_noise", f"expected a thrust-fraction std in [0, 0.5), got {d.action_noise}")
     if not d.action_noise_hold_s > 0:
         raise err("dagger.action_noise_hold_s", f"must be > 0 s, got {d.action_noise_hold_s}")
-    if not 1 <= d.fit_shards <= 64:
-        raise err("dagger.fit_shards", f"expected a slice count in [1, 64], got {d.fit_shards}")
     for key in ("dense_tof_m", "dense_neighbor_m"):
         if not 0 <= getattr(d, key) <= 2.0:
             raise err(f"dagger.{key}", f"expected a range in [0, 2] m (0: off), got {getattr(d, key)}")

@@ -165,14 +165,9 @@ class Dataset:
 def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: int, lr: float,
         weight_decay: float, loss_kind: str, rng: np.random.Generator, device: str = "cpu",
         optimizer=None, weight: np.ndarray | None = None, tilt_weight: float = 1.0,
-        on_epoch: Callable[[int], None] | None = None, shards: int = 1, threads: int = 1
-        ) -> tuple[list[float], object]:
+        on_epoch: Callable[[int], None] | None = None) -> tuple[list[float], object]:
     """Train `actor` on (obs (M, 62), target (M, 4)), optional per-sample loss `weight` (M,);
-    `on_epoch(epoch)` is called after each epoch; returns (mean loss per epoch, optimizer).
-
-    `shards` > 1: each minibatch's gradient is the sum of the gradients of that many contiguous slices, each
-    scaled by its share of the batch (the same gradient up to rounding), computed by copies of the actor in
-    `threads` threads at once; the result is the same for any thread count."""
+    `on_epoch(epoch)` is called after each epoch; returns (mean loss per epoch, optimizer)."""
     import torch
 
     actor.train()
@@ -184,88 +179,25 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
     y_all = torch.from_numpy(target).to(device)
     w_all = None if weight is None else torch.from_numpy(weight).to(device)
     m = len(obs)
-    step = _ShardedStep(actor, shards, threads) if shards > 1 else None
     losses = []
-    try:
-        for _ in range(epochs):
-            perm = torch.from_numpy(rng.permutation(m)).to(device)
-            total, count = 0.0, 0
-            for start in range(0, m, batch_size):
-                idx = perm[start:start + batch_size]
-                optimizer.zero_grad(set_to_none=True)
-                if step is None:
-                    raw, _ = actor(x_all[idx])
-                    loss = imitation_loss(raw, y_all[idx], loss_kind, None if w_all is None else w_all[idx],
-                                          tilt_weight)
-                    loss.backward()
-                    loss_value = loss.item()
-                else:
-                    loss_value = step(x_all, y_all, w_all, idx, loss_kind, tilt_weight)
-                torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
-                optimizer.step()
-                total += loss_value * len(idx)
-                count += len(idx)
-            losses.append(total / max(count, 1))
-            if on_epoch is not None:
-                on_epoch(len(losses) - 1)
-    finally:
-        if step is not None:
-            step.close()
+    for _ in range(epochs):
+        perm = torch.from_numpy(rng.permutation(m)).to(device)
+        total, count = 0.0, 0
+        for start in range(0, m, batch_size):
+            idx = perm[start:start + batch_size]
+            raw, _ = actor(x_all[idx])
+            loss = imitation_loss(raw, y_all[idx], loss_kind, None if w_all is None else w_all[idx], tilt_weight)
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
+            optimizer.step()
+            total += loss.item() * len(idx)
+            count += len(idx)
+        losses.append(total / max(count, 1))
+        if on_epoch is not None:
+            on_epoch(len(losses) - 1)
     actor.eval()
     return losses, optimizer
-
-
-class _ShardedStep:
-    """One minibatch's gradient as the sum over `shards` slices (see `fit`), into `actor`'s .grad."""
-
-    def __init__(self, actor, shards: int, threads: int):
-        import copy
-        from concurrent.futures import ThreadPoolExecutor
-
-        self.actor = actor
-        self.copies = [actor] + [copy.deepcopy(actor) for _ in range(shards - 1)]
-        self.pool = ThreadPoolExecutor(min(threads, shards) - 1) if min(threads, shards) > 1 else None
-
-    def __call__(self, x_all, y_all, w_all, idx, loss_kind: str, tilt_weight: float) -> float:
-        import torch
-
-        parts = torch.tensor_split(idx, len(self.copies))
-        total_w = None if w_all is None else torch.sum(w_all[idx])
-
-        def shard(k: int) -> float:
-            net, part = self.copies[k], parts[k]
-            if k > 0:
-                with torch.no_grad():
-                    for p_copy, p in zip(net.parameters(), self.actor.parameters(), strict=True):
-                        p_copy.copy_(p)
-                net.zero_grad(set_to_none=True)
-            if len(part) == 0:
-                return 0.0
-            raw, _ = net(x_all[part])
-            if w_all is None:
-                share = len(part) / len(idx)
-                loss = imitation_loss(raw, y_all[part], loss_kind, None, tilt_weight) * share
-            else:
-                w = w_all[part]
-                loss = imitation_loss(raw, y_all[part], loss_kind, w, tilt_weight) * (torch.sum(w) / total_w)
-            loss.backward()
-            return loss.item()
-
-        if self.pool is None:
-            values = [shard(k) for k in range(len(self.copies))]
-        else:
-            futures = {k: self.pool.submit(shard, k) for k in range(1, len(self.copies))}
-            values = [shard(0)] + [futures[k].result() for k in range(1, len(self.copies))]
-        with torch.no_grad():
-            for net in self.copies[1:]:
-                for p, p_copy in zip(self.actor.parameters(), net.parameters(), strict=True):
-                    if p_copy.grad is not None:
-                        p.grad = p_copy.grad.clone() if p.grad is None else p.grad + p_copy.grad
-        return float(sum(values))
-
-    def close(self) -> None:
-        if self.pool is not None:
-            self.pool.shutdown()
 
 
 def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device: str = "cpu",
@@ -279,14 +211,12 @@ def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device
 
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
                on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None,
-               warm: bool = False, on_epoch: Callable[[int, int], None] | None = None, pool=None,
-               threads: int = 1) -> dict:
+               warm: bool = False, on_epoch: Callable[[int, int], None] | None = None, pool=None) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
     curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
     of each rollout (tests). `warm`: the actor is a warm start whose normalisation stays frozen; from
     scratch it follows the data until iteration `dagger.average_from` (when set), then stays. `pool`
-    (`rollout.rollout_pool`): the iteration's rollout batches fly there in parallel, with the same samples;
-    `threads`: the fitting computes `dagger.fit_shards` slices of each minibatch that many at once (same weights).
+    (`rollout.rollout_pool`): the iteration's rollout batches fly there in parallel, with the same samples.
     Returns a summary (with the aggregate `dataset`)."""
     from learn_hil.policy.normalization import RunningNormalizer
     from learn_hil.train.config import expert_config
@@ -335,8 +265,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         losses, optimizer = fit(actor, obs, tgt, epochs=d.epochs, batch_size=d.batch_size, lr=lr,
                                 weight_decay=d.weight_decay, loss_kind=d.loss, rng=rng, device=device,
                                 optimizer=optimizer, weight=weight, tilt_weight=d.tilt_weight,
-                                on_epoch=None if on_epoch is None else (lambda e, it=it: on_epoch(it, e)),
-                                shards=d.fit_shards, threads=threads)
+                                on_epoch=None if on_epoch is None else (lambda e, it=it: on_epoch(it, e)))
         fit_s = time.perf_counter() - t_fit
         roll_s = sum(s["wall_s"] for s in roll_stats)
         drone_steps = sum(s["drone_steps"] for s in roll_stats)

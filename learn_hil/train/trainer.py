@@ -62,8 +62,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
           progress: Callable[[str, dict], None] | None = None, max_steps: int | None = None,
           evaluate: bool = True, workers: int = 1) -> dict:
     """Run the configured stages; returns the summary dict (also written to out/summary.json).
-    `workers` > 1: each DAgger iteration's rollout batches fly in that many processes at once (same samples), and
-    the fitting computes that many of its `dagger.fit_shards` gradient slices at once (same weights).
+    `workers` > 1: each DAgger iteration's rollout batches fly in that many processes at once (same samples).
 
     progress(event, record) is called with event "batch" (a rollout finished) and "iteration".
     """
@@ -152,7 +151,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
     try:
         stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
                             max_steps=max_steps, warm=cfg.init_checkpoint is not None,
-                            on_epoch=on_epoch if cfg.dagger.average_epochs else None, pool=pool, threads=workers)
+                            on_epoch=on_epoch if cfg.dagger.average_epochs else None, pool=pool)
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
@@ -205,11 +204,11 @@ def epoch_path(out: Path, iteration: int, epoch: int) -> Path:
     return out / "epochs" / f"dagger_{iteration:03d}_e{epoch:02d}.pt"
 
 
-def default_workers() -> int:
-    """Workers by default: one per core (the rollout pool takes at most one per batch of an iteration)."""
+def default_workers(cfg: TrainConfig) -> int:
+    """Rollout processes by default: one per core, at most one per rollout batch of an iteration."""
     import os
 
-    return max(1, os.cpu_count() or 1)
+    return max(1, min(os.cpu_count() or 1, cfg.dagger.batches_per_iteration))
 
 
 def with_seed(cfg: TrainConfig, seed: int | None) -> TrainConfig:
