@@ -656,3 +656,36 @@ def read_hash(path):
     from learn_hil.policy.checkpoint import load_checkpoint
 
     return load_checkpoint(path)[1]["hash"]
+
+
+def test_drop_infeasible_leaves_out_the_labels_of_an_infeasible_expert_qp():
+    """dagger.drop_infeasible: a sample whose expert QP had no solution at that step (relaxed neighbor rows or
+    the last safe acceleration held) is not stored; the flight is the same, so the rest are the plain run's."""
+    import torch
+
+    from learn_hil.policy.checkpoint import fresh_actor
+    from learn_hil.train.config import expert_config
+    from learn_hil.train.dagger import run_dagger
+    from learn_hil.train.rollout import collect_dagger, sample_batch
+
+    torch.set_num_threads(1)
+    cfg = config_from_dict({"scenarios": {"weights": {"swap-goal": 1.0}}, "dagger": {"drop_infeasible": True}}, "inf")
+    runs = []
+    for drop in (False, True):
+        rng = np.random.default_rng(0)
+        batch = sample_batch(rng, 1, 8, cfg.scenarios, cfg.randomization)
+        runs.append(collect_dagger(fresh_actor(seed=0), batch, beta=0.5, rng=rng, sample_every=3, settle_s=0.0,
+                                   mix_segment_steps=50, max_steps=150, expert_config=expert_config(cfg),
+                                   drop_infeasible=drop))
+    plain, dropped = runs
+    n = dropped.stats["infeasible_dropped"]
+    assert plain.stats["infeasible_dropped"] == 0 and n > 0
+    assert len(dropped.obs) == len(plain.obs) - n
+    assert {r.tobytes() for r in dropped.obs} < {r.tobytes() for r in plain.obs}
+    d = {**cfg.to_dict()["dagger"], "iterations": 2, "worlds": 1, "drones": 8, "batches_per_iteration": 1,
+         "beta0": 0.5, "beta_decay": 1.0, "sample_every": 3, "settle_s": 0.0, "mix_segment_steps": 50, "epochs": 1}
+    got = run_dagger(config_from_dict({**cfg.to_dict(), "seed": 0, "dagger": d}, "inf"), fresh_actor(seed=0),
+                     max_steps=150, warm=True)
+    np.testing.assert_array_equal(got["dataset"].obs[0], dropped.obs)
+    with pytest.raises(TrainConfigError, match="dagger.drop_infeasible"):
+        config_from_dict({"dagger": {"drop_infeasible": 1}}, "bad")

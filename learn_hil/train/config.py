@@ -11,7 +11,7 @@ naming the file and the dotted key::
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
              contact_neighbor_m, reservoir_samples, average_from, average_epochs, drop_after_collision_s,
-             action_noise, action_noise_hold_s, dense_tof_m, dense_neighbor_m}
+             action_noise, action_noise_hold_s, dense_tof_m, dense_neighbor_m, drop_infeasible}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
@@ -99,6 +99,10 @@ class DaggerConfig:
     # (the expert's labels there vary sharply and the states are rare: more of them, not only more weight; 0: off)
     dense_tof_m: float = 0.0
     dense_neighbor_m: float = 0.0
+    # true: the samples whose label comes from an infeasible expert QP (neighbor rows relaxed, or the last safe
+    # acceleration held) are not stored: 0.8 % of the samples, but 18 % of the student's squared error (30 % in the
+    # contact tier), labels that are not the expert's safe action at that state
+    drop_infeasible: bool = False
 
 
 @dataclass
