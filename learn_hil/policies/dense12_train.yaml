@@ -7,6 +7,10 @@
 # dense_neighbor_m = contact_tof_m / contact_neighbor_m) at every control step, not every third: three times the
 # contact-tier samples at the same rollout cost. One leg of the shipped recipe from 57348104, seed 40:
 #   learn-hil train learn_hil/policies/dense12_train.yaml --out /work/train_dense12
+# Result (2026-12-13, 23 min on one core next to dense12w): the contact radii add 23 % to the samples;
+# average.pt (iterations 7-13, hash 13db2bc8) on 50 held-out Swap Goal trials, sweep seeds 0-3: 0.873 / 0.915 /
+# 0.870 / 0.925, mean 0.896 (57348104: 0.915). More samples of the same encounters do not help: consecutive control
+# steps of one encounter are nearly the same state, not new ones.
 base: default_train.yaml  # this recipe, with the keys below changed
 seed: 40
 init_checkpoint: default.pt
