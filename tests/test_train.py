@@ -671,17 +671,20 @@ def test_drop_infeasible_leaves_out_the_labels_of_an_infeasible_expert_qp():
     torch.set_num_threads(1)
     cfg = config_from_dict({"scenarios": {"weights": {"swap-goal": 1.0}}, "dagger": {"drop_infeasible": True}}, "inf")
     runs = []
-    for drop in (False, True):
+    for drop, repeat in ((False, 1), (True, 1), (False, 3)):
         rng = np.random.default_rng(0)
         batch = sample_batch(rng, 1, 8, cfg.scenarios, cfg.randomization)
         runs.append(collect_dagger(fresh_actor(seed=0), batch, beta=0.5, rng=rng, sample_every=3, settle_s=0.0,
                                    mix_segment_steps=50, max_steps=150, expert_config=expert_config(cfg),
-                                   drop_infeasible=drop))
-    plain, dropped = runs
+                                   drop_infeasible=drop, infeasible_repeat=repeat))
+    plain, dropped, repeated = runs
     n = dropped.stats["infeasible_dropped"]
     assert plain.stats["infeasible_dropped"] == 0 and n > 0
     assert len(dropped.obs) == len(plain.obs) - n
     assert {r.tobytes() for r in dropped.obs} < {r.tobytes() for r in plain.obs}
+    # dagger.infeasible_repeat 3: those same samples stored three times
+    assert repeated.stats["infeasible_repeated"] == 2 * n and len(repeated.obs) == len(plain.obs) + 2 * n
+    assert {r.tobytes() for r in repeated.obs} == {r.tobytes() for r in plain.obs}
     d = {**cfg.to_dict()["dagger"], "iterations": 2, "worlds": 1, "drones": 8, "batches_per_iteration": 1,
          "beta0": 0.5, "beta_decay": 1.0, "sample_every": 3, "settle_s": 0.0, "mix_segment_steps": 50, "epochs": 1}
     got = run_dagger(config_from_dict({**cfg.to_dict(), "seed": 0, "dagger": d}, "inf"), fresh_actor(seed=0),
@@ -689,3 +692,5 @@ def test_drop_infeasible_leaves_out_the_labels_of_an_infeasible_expert_qp():
     np.testing.assert_array_equal(got["dataset"].obs[0], dropped.obs)
     with pytest.raises(TrainConfigError, match="dagger.drop_infeasible"):
         config_from_dict({"dagger": {"drop_infeasible": 1}}, "bad")
+    with pytest.raises(TrainConfigError, match="dagger.infeasible_repeat"):
+        config_from_dict({"dagger": {"infeasible_repeat": 0}}, "bad")

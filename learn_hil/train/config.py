@@ -11,7 +11,8 @@ naming the file and the dotted key::
              batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
              contact_neighbor_m, reservoir_samples, average_from, average_epochs, drop_after_collision_s,
-             action_noise, action_noise_hold_s, dense_tof_m, dense_neighbor_m, drop_infeasible}
+             action_noise, action_noise_hold_s, dense_tof_m, dense_neighbor_m, drop_infeasible,
+             infeasible_repeat}
     scenarios: {weights: {straight-line: .., swap-goal: .., hover: ..}, speed_mean_mps, speed_std_mps,
                 speed_range_mps, height_range_m, density_range}
     randomization: {mass_scale, thrust_to_weight, motor_tau_s, sensor_noise_scale, radio_rate_hz,
@@ -103,6 +104,8 @@ class DaggerConfig:
     # acceleration held) are not stored: 0.8 % of the samples, but 18 % of the student's squared error (30 % in the
     # contact tier), labels that are not the expert's safe action at that state
     drop_infeasible: bool = False
+    # > 1: those samples are stored this many times instead (weighed that many times in the fitting; 1: once)
+    infeasible_repeat: int = 1
 
 
 @dataclass
@@ -306,6 +309,8 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("dagger.action_noise", f"expected a thrust-fraction std in [0, 0.5), got {d.action_noise}")
     if not d.action_noise_hold_s > 0:
         raise err("dagger.action_noise_hold_s", f"must be > 0 s, got {d.action_noise_hold_s}")
+    if not 1 <= d.infeasible_repeat <= 100:
+        raise err("dagger.infeasible_repeat", f"expected a count in [1, 100], got {d.infeasible_repeat}")
     for key in ("dense_tof_m", "dense_neighbor_m"):
         if not 0 <= getattr(d, key) <= 2.0:
             raise err(f"dagger.{key}", f"expected a range in [0, 2] m (0: off), got {getattr(d, key)}")

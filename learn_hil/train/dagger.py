@@ -244,7 +244,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         for got in fly_rollouts(actor, jobs, pool, device=device, sample_every=d.sample_every,
                                 expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s,
                                 dense_tof_m=d.dense_tof_m, dense_neighbor_m=d.dense_neighbor_m,
-                                drop_infeasible=d.drop_infeasible):
+                                drop_infeasible=d.drop_infeasible, infeasible_repeat=d.infeasible_repeat):
             data.add(got.obs, got.target)
             if not warm and not frozen:
                 normalizer.update(got.obs)

@@ -205,7 +205,8 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
                    max_steps: int | None = None, expert_config=None,
                    drop_after_collision_s: float = 0.0, action_noise: float = 0.0,
                    action_noise_hold_s: float = 0.1, dense_tof_m: float = 0.0,
-                   dense_neighbor_m: float = 0.0, drop_infeasible: bool = False) -> DaggerData:
+                   dense_neighbor_m: float = 0.0, drop_infeasible: bool = False,
+                infeasible_repeat: int = 1) -> DaggerData:
     """Fly `batch` with the mixture: each drone follows the expert (SBC, privileged) with
     probability `beta` (re-drawn every `mix_segment_steps` control steps) else the student
     (the actor on onboard observations). `plan_rollout` then `fly_rollout`; see both."""
@@ -213,12 +214,14 @@ def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Ge
                        max_steps=max_steps, action_noise=action_noise, action_noise_hold_s=action_noise_hold_s)
     return fly_rollout(actor, job, sample_every=sample_every, device=device, expert_config=expert_config,
                        drop_after_collision_s=drop_after_collision_s, dense_tof_m=dense_tof_m,
-                       dense_neighbor_m=dense_neighbor_m, drop_infeasible=drop_infeasible)
+                       dense_neighbor_m=dense_neighbor_m, drop_infeasible=drop_infeasible,
+                       infeasible_repeat=infeasible_repeat)
 
 
 def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu", expert_config=None,
                 drop_after_collision_s: float = 0.0, dense_tof_m: float = 0.0,
-                dense_neighbor_m: float = 0.0, drop_infeasible: bool = False) -> DaggerData:
+                dense_neighbor_m: float = 0.0, drop_infeasible: bool = False,
+                infeasible_repeat: int = 1) -> DaggerData:
     """Fly a drawn rollout. Every `sample_every`-th step the student's observation
     (exactly what the actor consumed) is stored with the expert's thrusts as the label.
     Samples of drones lying on the floor (crashed) are dropped, and those of a drone within
@@ -229,7 +232,8 @@ def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu
     range is below `dense_tof_m` or whose nearest neighbor is closer than `dense_neighbor_m` are stored too
     (0 and 0: off; only while the student observes every step, beta < 1), so the rare last centimetres get every
     control step's state, not every third. `drop_infeasible`: samples whose label comes from an infeasible expert QP
-    (solved with the neighbor rows relaxed, or the last safe acceleration held) are not stored.
+    (solved with the neighbor rows relaxed, or the last safe acceleration held) are not stored;
+    `infeasible_repeat` k > 1: they are stored k times (weighed k times in the fitting).
     """
     from learn_hil.control import SBCController
     from learn_hil.sim.simulator import Simulator
@@ -249,7 +253,7 @@ def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu
     collisions = np.zeros((w, n), np.int64)
     expert_time = student_time = 0.0
     dense = dense_tof_m > 0 or dense_neighbor_m > 0
-    dense_samples = infeasible_dropped = 0
+    dense_samples = infeasible_dropped = infeasible_repeated = 0
     for k in range(n_steps):
         use_expert = job.use_expert[k // job.mix_segment_steps]
         ts = time.perf_counter()
@@ -275,8 +279,13 @@ def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu
                 keep &= encounter_mask(student.last_observation.reshape(-1, layout.OBS_DIM), dense_tof_m,
                                        dense_neighbor_m)
                 dense_samples += int(keep.sum())
-            obs_list.append(student.last_observation.reshape(-1, layout.OBS_DIM)[keep])
-            tgt_list.append((2.0 * u_expert.reshape(-1, 4) - 1.0).astype(np.float32)[keep])
+            rows = np.flatnonzero(keep)
+            if infeasible_repeat > 1:
+                hard = np.flatnonzero(keep & ~expert.filter.last_feasible)
+                rows = np.concatenate([rows] + [hard] * (infeasible_repeat - 1))
+                infeasible_repeated += len(hard) * (infeasible_repeat - 1)
+            obs_list.append(student.last_observation.reshape(-1, layout.OBS_DIM)[rows])
+            tgt_list.append((2.0 * u_expert.reshape(-1, 4) - 1.0).astype(np.float32)[rows])
         u = u_expert if u_student is None else np.where(use_expert[..., None], u_expert, u_student)
         if job.noise is not None:
             u = np.clip(u + job.noise[k // job.noise_hold_steps], 0.0, 1.0)
@@ -286,7 +295,7 @@ def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu
     wall = time.perf_counter() - t0
     stats = {"kind": batch.kind, "beta": beta, "steps": n_steps, "drone_steps": n_steps * w * n,
              "samples": len(obs), "dense_samples": dense_samples,
-             "infeasible_dropped": infeasible_dropped, "wall_s": wall, "drone_steps_per_s": n_steps * w * n / wall,
+             "infeasible_dropped": infeasible_dropped, "infeasible_repeated": infeasible_repeated, "wall_s": wall, "drone_steps_per_s": n_steps * w * n / wall,
              "expert_s": expert_time, "student_s": student_time,
              "qq": float((sim.contacts.qq_collisions > 0).mean()), "qo": float((sim.contacts.qo_collisions > 0).mean()),
              "crashed": float(sim.contacts.crashed.mean()), "qp_infeasible": int(expert.infeasible_count)}
