@@ -694,3 +694,12 @@ def test_drop_infeasible_leaves_out_the_labels_of_an_infeasible_expert_qp():
         config_from_dict({"dagger": {"drop_infeasible": 1}}, "bad")
     with pytest.raises(TrainConfigError, match="dagger.infeasible_repeat"):
         config_from_dict({"dagger": {"infeasible_repeat": 0}}, "bad")
+
+
+def test_rollout_bench_flies_the_same_samples_both_ways():
+    """`learn-hil bench rollouts`: the parallel run gives the one-process run's samples (and times both)."""
+    from learn_hil.train.bench import run_rollout_bench
+
+    out = run_rollout_bench(batches=2, workers=2, max_steps=20)
+    assert out["same_samples"] is True and out["samples"] > 0
+    assert out["sequential_s"] > 0 and out["parallel_s"] > 0 and out["speedup"] == out["sequential_s"] / out["parallel_s"]

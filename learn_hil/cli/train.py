@@ -72,3 +72,23 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                 avg = summary["average"]
                 print(f"average of iterations {avg['iterations'][0]}-{avg['iterations'][-1]} -> {avg['path']} "
                       f"(hash {avg['hash']}, score {avg.get('eval_score')})")
+
+    @bench.command("rollouts")
+    def bench_rollouts(batches: int = typer.Option(2, help="rollout batches (16 worlds x 8 drones each)"),
+                       workers: int = typer.Option(2, help="processes for the parallel run"),
+                       max_steps: int | None = typer.Option(None, help="cap the control steps of each batch"),
+                       json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
+        """A DAgger iteration's rollout batches one after another vs in parallel processes (same samples)."""
+        from learn_hil.cli._common import print_table
+        from learn_hil.train.bench import run_rollout_bench
+
+        if batches < 1 or workers < 1:
+            raise typer.BadParameter("--batches and --workers must be >= 1")
+        out = run_rollout_bench(batches=batches, workers=workers, max_steps=max_steps)
+        if json:
+            print_json(out)
+            return
+        print_table(["batches", "workers", "drone-steps", "samples", "one process s", "parallel s", "x one process",
+                     "same samples"],
+                    [[out["batches"], out["workers"], out["drone_steps"], out["samples"], out["sequential_s"],
+                      out["parallel_s"], out["speedup"], out["same_samples"]]])

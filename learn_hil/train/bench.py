@@ -1,0 +1,50 @@
+"""`learn-hil bench rollouts`: one DAgger iteration's rollout batches flown one after another vs in parallel processes.
+
+The batches are the shipped recipe's (its scenario mix, randomisation and expert), flown by the shipped policy at
+beta 0.05; both ways fly the same drawn jobs, and the bench checks they give the same samples.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_steps: int | None = None) -> dict:
+    import torch
+
+    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
+    from learn_hil.train.config import expert_config, load_config
+    from learn_hil.train.rollout import fly_rollouts, plan_rollout, rollout_pool, sample_batch
+
+    torch.set_num_threads(1)
+    cfg = load_config(DEFAULT_POLICY_FILE.with_name("default_train.yaml"))
+    d = cfg.dagger
+    actor, _ = load_checkpoint(default_checkpoint_path())
+    rng = np.random.default_rng(seed)
+    jobs = [plan_rollout(sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization), beta=0.05, rng=rng,
+                         settle_s=d.settle_s, mix_segment_steps=d.mix_segment_steps, max_steps=max_steps)
+            for _ in range(batches)]
+    kw = {"sample_every": d.sample_every, "expert_config": expert_config(cfg),
+          "drop_after_collision_s": d.drop_after_collision_s}
+    t0 = time.perf_counter()
+    one = list(fly_rollouts(actor, jobs, None, **kw))
+    seq_s = time.perf_counter() - t0
+    pool = rollout_pool(workers)
+    try:
+        if pool is not None:  # start the workers (imports) outside the timing, as a training run does once
+            list(fly_rollouts(actor, [plan_rollout(jobs[0].batch, beta=0.05, rng=np.random.default_rng(0),
+                                                   settle_s=0.0, mix_segment_steps=d.mix_segment_steps, max_steps=1)]
+                              * workers, pool, **kw))
+        t0 = time.perf_counter()
+        par = list(fly_rollouts(actor, jobs, pool, **kw))
+        par_s = time.perf_counter() - t0
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    same = all(np.array_equal(a.obs, b.obs) and np.array_equal(a.target, b.target) for a, b in zip(one, par, strict=True))
+    drone_steps = sum(g.stats["drone_steps"] for g in one)
+    return {"batches": batches, "workers": workers, "drone_steps": drone_steps,
+            "samples": sum(len(g.obs) for g in one), "sequential_s": seq_s, "parallel_s": par_s,
+            "speedup": seq_s / par_s, "same_samples": same}
