@@ -60,7 +60,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                       f"t={record.get('elapsed_total_s', 0):.0f}s")
 
         summary = train(cfg, out, device=device, progress=progress, evaluate=not no_eval,
-                        workers=default_workers(cfg) if workers is None else workers)
+                        workers=default_workers() if workers is None else workers)
         bar.close()
         if json:
             print_json({"out": str(out), "best": summary["best"], "train_s": summary["train_s"],

@@ -200,22 +200,16 @@ def plan_rollout(batch: RolloutBatch, *, beta: float, rng: np.random.Generator, 
                       np.array(offsets) if offsets else None)
 
 
-def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Generator, sample_every: int,
-                   settle_s: float, mix_segment_steps: int, device: str = "cpu",
-                   max_steps: int | None = None, expert_config=None,
-                   drop_after_collision_s: float = 0.0, action_noise: float = 0.0,
-                   action_noise_hold_s: float = 0.1, dense_tof_m: float = 0.0,
-                   dense_neighbor_m: float = 0.0, drop_infeasible: bool = False,
-                infeasible_repeat: int = 1) -> DaggerData:
+def collect_dagger(actor, batch: RolloutBatch, *, beta: float, rng: np.random.Generator, settle_s: float,
+                   mix_segment_steps: int, max_steps: int | None = None, action_noise: float = 0.0,
+                   action_noise_hold_s: float = 0.1, **fly_kwargs) -> DaggerData:
     """Fly `batch` with the mixture: each drone follows the expert (SBC, privileged) with
     probability `beta` (re-drawn every `mix_segment_steps` control steps) else the student
-    (the actor on onboard observations). `plan_rollout` then `fly_rollout`; see both."""
+    (the actor on onboard observations): `plan_rollout` draws the flight, `fly_rollout` (given `fly_kwargs`:
+    sample_every, device, expert_config and the sampling rules) flies it."""
     job = plan_rollout(batch, beta=beta, rng=rng, settle_s=settle_s, mix_segment_steps=mix_segment_steps,
                        max_steps=max_steps, action_noise=action_noise, action_noise_hold_s=action_noise_hold_s)
-    return fly_rollout(actor, job, sample_every=sample_every, device=device, expert_config=expert_config,
-                       drop_after_collision_s=drop_after_collision_s, dense_tof_m=dense_tof_m,
-                       dense_neighbor_m=dense_neighbor_m, drop_infeasible=drop_infeasible,
-                       infeasible_repeat=infeasible_repeat)
+    return fly_rollout(actor, job, **fly_kwargs)
 
 
 def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu", expert_config=None,
@@ -272,16 +266,17 @@ def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu
             keep = ~sim.contacts.crashed.reshape(-1)
             if drop_steps > 0:
                 keep &= (k - last_collision).reshape(-1) > drop_steps
+            infeasible = ~expert.filter.last_feasible
             if drop_infeasible:
-                infeasible_dropped += int((keep & ~expert.filter.last_feasible).sum())
-                keep &= expert.filter.last_feasible
+                infeasible_dropped += int((keep & infeasible).sum())
+                keep &= ~infeasible
             if dense_step:
                 keep &= encounter_mask(student.last_observation.reshape(-1, layout.OBS_DIM), dense_tof_m,
                                        dense_neighbor_m)
                 dense_samples += int(keep.sum())
             rows = np.flatnonzero(keep)
             if infeasible_repeat > 1:
-                hard = np.flatnonzero(keep & ~expert.filter.last_feasible)
+                hard = np.flatnonzero(keep & infeasible)
                 rows = np.concatenate([rows] + [hard] * (infeasible_repeat - 1))
                 infeasible_repeated += len(hard) * (infeasible_repeat - 1)
             obs_list.append(student.last_observation.reshape(-1, layout.OBS_DIM)[rows])
@@ -294,8 +289,8 @@ def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu
     tgt = np.concatenate(tgt_list).astype(np.float32)
     wall = time.perf_counter() - t0
     stats = {"kind": batch.kind, "beta": beta, "steps": n_steps, "drone_steps": n_steps * w * n,
-             "samples": len(obs), "dense_samples": dense_samples,
-             "infeasible_dropped": infeasible_dropped, "infeasible_repeated": infeasible_repeated, "wall_s": wall, "drone_steps_per_s": n_steps * w * n / wall,
+             "samples": len(obs), "dense_samples": dense_samples, "infeasible_dropped": infeasible_dropped,
+             "infeasible_repeated": infeasible_repeated, "wall_s": wall, "drone_steps_per_s": n_steps * w * n / wall,
              "expert_s": expert_time, "student_s": student_time,
              "qq": float((sim.contacts.qq_collisions > 0).mean()), "qo": float((sim.contacts.qo_collisions > 0).mean()),
              "crashed": float(sim.contacts.crashed.mean()), "qp_infeasible": int(expert.infeasible_count)}

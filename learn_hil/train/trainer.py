@@ -204,11 +204,11 @@ def epoch_path(out: Path, iteration: int, epoch: int) -> Path:
     return out / "epochs" / f"dagger_{iteration:03d}_e{epoch:02d}.pt"
 
 
-def default_workers(cfg: TrainConfig) -> int:
-    """Rollout processes by default: one per core, at most one per rollout batch of an iteration."""
+def default_workers() -> int:
+    """Rollout processes by default: one per core (`train` uses at most one per rollout batch of an iteration)."""
     import os
 
-    return max(1, min(os.cpu_count() or 1, cfg.dagger.batches_per_iteration))
+    return max(1, os.cpu_count() or 1)
 
 
 def with_seed(cfg: TrainConfig, seed: int | None) -> TrainConfig:
