@@ -1,0 +1,16 @@
+# Experiment: a training expert that keeps 7 cm from obstacle surfaces instead of 8 cm. The 10 cm teacher
+# (margin10s45/46) made the student worse, with more contacts of both kinds, and it doubles the infeasible expert QPs
+# (expert-flown training batches, 3 x 16 worlds x 8 drones: 0.53 % of drone-steps against 0.27 % at 8 cm; 0.22 % at
+# 7 cm, whose expert alone also collides less there: 0.8 % / 1.0 % of quads with an obstacle / a quad, against
+# 1.8 % / 1.8 %). So here the narrower margin, for more consistent labels in the squeeze. One leg from 57348104, seed 50:
+#   learn-hil train learn_hil/policies/margin7s50_train.yaml --out /work/train_margin7s50
+# Result (2026-12-14, 21 min on one core next to the other): average.pt (hash 1ca46f26); its weighted loss is about half
+# (0.0022-0.0028 against 0.0045-0.0050: easier labels). 50 held-out Swap Goal trials, sweep seeds 0-3:
+# 0.907 / 0.905 / 0.905 / 0.943, mean 0.915; overall 0.600 / 0.660 / 0.580 / 0.740, mean 0.645
+# (57348104: mean 0.915, overall 0.610). Level on quad success: not shipped.
+base: default_train.yaml  # this recipe, with the keys below changed
+seed: 50
+init_checkpoint: default.pt
+init_checkpoint_hash: '57348104'
+expert:
+  obstacle_margin_m: 0.07
