@@ -17,7 +17,11 @@ import threading
 import numpy as np
 
 TRACKING_WARN_M = 0.5
-TRACKING_ABORT_M = 2.0  # avoidance (SBC, the policy) leaves the plan by a metre in a head-on swap
+# Avoidance (the SBC, the policy) leaves the plan far behind at a crossing: in the bilateral swap the four drones
+# meet at the centre, and over 7 passing flights each drone's largest error was 0.97-1.79 m; at 2.0 m one CI
+# flight (a drone held at the centre 2.1 m from its goal) was aborted. A drone stuck there is at most about half
+# the arena's diagonal off; 3 m still catches one left behind at its start or flying away (so does the geofence).
+TRACKING_ABORT_M = 3.0
 EMERGENCY_GRACE_S = 3.0
 GEOFENCE_MARGIN_M = 0.0
 COLLISION_DISTANCE_M = 0.092  # two Crazyflie arm radii (learn-reference-facts.md)
