@@ -124,6 +124,20 @@ def test_a_drone_that_stops_answering_ends_the_flight_cleanly(tmp_path):
     assert len(rec.drones[0]["t_s"]) > 20
 
 
+def test_a_drone_off_its_plan_lands_the_fleet(tmp_path, monkeypatch):
+    """The plan-deviation abort: with the threshold below what a hover's tracking error reaches, the flight
+    ends early with every drone landed and the reason naming the drone and its error."""
+    from learn_hil.fleet import safety
+
+    monkeypatch.setattr(safety, "TRACKING_ABORT_M", 1e-4)
+    mission = grid_mission(2, name="offplan", hover_s=6.0)
+    summary = run_mission(mission, backend="virtual", out_dir=tmp_path, progress=False, base_port=19650,
+                          cache_dir=tmp_path / "toc")
+    assert summary.outcome == "aborted" and "off its plan" in summary.reason, summary.reason
+    assert all(d.status == "landed" for d in summary.drones), [d.status for d in summary.drones]
+    assert any(d.max_tracking_error_m > 1e-4 for d in summary.drones)
+
+
 def test_bad_input_exits_2_before_anything_moves(tmp_path, capsys):
     code, cap = _fly_cli(["fly", str(tmp_path / "missing.yaml"), "--backend", "virtual"], capsys)
     assert code == 2 and "missing.yaml" in cap.err
