@@ -694,6 +694,8 @@ def test_drop_infeasible_leaves_out_the_labels_of_an_infeasible_expert_qp():
         config_from_dict({"dagger": {"drop_infeasible": 1}}, "bad")
     with pytest.raises(TrainConfigError, match="dagger.infeasible_repeat"):
         config_from_dict({"dagger": {"infeasible_repeat": 0}}, "bad")
+    with pytest.raises(TrainConfigError, match="dagger.infeasible_repeat.*drop_infeasible"):
+        config_from_dict({"dagger": {"infeasible_repeat": 3, "drop_infeasible": True}}, "bad")
 
 
 def test_rollout_bench_flies_the_same_samples_both_ways():

@@ -15,7 +15,8 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
     import torch
 
     from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
-    from learn_hil.train.config import expert_config, load_config
+    from learn_hil.train.config import load_config
+    from learn_hil.train.dagger import rollout_kwargs
     from learn_hil.train.rollout import fly_rollouts, plan_rollout, rollout_pool, sample_batch
 
     torch.set_num_threads(1)
@@ -23,11 +24,10 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
     d = cfg.dagger
     actor, _ = load_checkpoint(default_checkpoint_path())
     rng = np.random.default_rng(seed)
+    plan_kw, kw = rollout_kwargs(cfg)
     jobs = [plan_rollout(sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization), beta=0.05, rng=rng,
-                         settle_s=d.settle_s, mix_segment_steps=d.mix_segment_steps, max_steps=max_steps)
+                         max_steps=max_steps, **plan_kw)
             for _ in range(batches)]
-    kw = {"sample_every": d.sample_every, "expert_config": expert_config(cfg),
-          "drop_after_collision_s": d.drop_after_collision_s}
     t0 = time.perf_counter()
     one = list(fly_rollouts(actor, jobs, None, **kw))
     seq_s = time.perf_counter() - t0
@@ -35,8 +35,7 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
     try:
         if pool is not None:  # start the workers (imports) outside the timing, as a training run does once
             list(fly_rollouts(actor, [plan_rollout(jobs[0].batch, beta=0.05, rng=np.random.default_rng(0),
-                                                   settle_s=0.0, mix_segment_steps=d.mix_segment_steps, max_steps=1)]
-                              * workers, pool, **kw))
+                                                   max_steps=1, **plan_kw)] * workers, pool, **kw))
         t0 = time.perf_counter()
         par = list(fly_rollouts(actor, jobs, pool, **kw))
         par_s = time.perf_counter() - t0

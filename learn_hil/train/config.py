@@ -311,6 +311,9 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("dagger.action_noise_hold_s", f"must be > 0 s, got {d.action_noise_hold_s}")
     if not 1 <= d.infeasible_repeat <= 100:
         raise err("dagger.infeasible_repeat", f"expected a count in [1, 100], got {d.infeasible_repeat}")
+    if d.drop_infeasible and d.infeasible_repeat > 1:
+        raise err("dagger.infeasible_repeat", f"{d.infeasible_repeat} repeats nothing with dagger.drop_infeasible "
+                                               "true: expected 1, or drop_infeasible false")
     for key in ("dense_tof_m", "dense_neighbor_m"):
         if not 0 <= getattr(d, key) <= 2.0:
             raise err(f"dagger.{key}", f"expected a range in [0, 2] m (0: off), got {getattr(d, key)}")

@@ -209,6 +209,21 @@ def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device
         return float(imitation_loss(raw, torch.from_numpy(target).to(device), loss_kind, tilt_weight=tilt_weight))
 
 
+def rollout_kwargs(cfg: TrainConfig) -> tuple[dict, dict]:
+    """The recipe's rollout rules: the keywords of `rollout.plan_rollout` (but the batch, beta, rng and max_steps)
+    and of `rollout.fly_rollout` (but the device), so every caller flies a recipe's rollouts the same way."""
+    from learn_hil.train.config import expert_config
+
+    d = cfg.dagger
+    plan = {"settle_s": d.settle_s, "mix_segment_steps": d.mix_segment_steps, "action_noise": d.action_noise,
+            "action_noise_hold_s": d.action_noise_hold_s}
+    fly = {"sample_every": d.sample_every, "expert_config": expert_config(cfg),
+           "drop_after_collision_s": d.drop_after_collision_s, "dense_tof_m": d.dense_tof_m,
+           "dense_neighbor_m": d.dense_neighbor_m, "drop_infeasible": d.drop_infeasible,
+           "infeasible_repeat": d.infeasible_repeat}
+    return plan, fly
+
+
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
                on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None,
                warm: bool = False, on_epoch: Callable[[int, int], None] | None = None, pool=None) -> dict:
@@ -219,13 +234,11 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
     (`rollout.rollout_pool`): the iteration's rollout batches fly there in parallel, with the same samples.
     Returns a summary (with the aggregate `dataset`)."""
     from learn_hil.policy.normalization import RunningNormalizer
-    from learn_hil.train.config import expert_config
-
     d = cfg.dagger
     rng = np.random.default_rng(cfg.seed)
     data = Dataset(d.max_samples, d.reservoir_samples, seed=cfg.seed)
     normalizer = RunningNormalizer(layout.OBS_DIM)
-    sbc_config = expert_config(cfg)
+    plan_kw, fly_kw = rollout_kwargs(cfg)
     optimizer = None
     history = []
     t_start = time.perf_counter()
@@ -238,13 +251,9 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         roll_stats = []
         fresh_obs, fresh_tgt = [], []
         jobs = [plan_rollout(sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization), beta=beta,
-                             rng=rng, settle_s=d.settle_s, mix_segment_steps=d.mix_segment_steps, max_steps=max_steps,
-                             action_noise=d.action_noise, action_noise_hold_s=d.action_noise_hold_s)
+                             rng=rng, max_steps=max_steps, **plan_kw)
                 for _ in range(d.batches_per_iteration)]
-        for got in fly_rollouts(actor, jobs, pool, device=device, sample_every=d.sample_every,
-                                expert_config=sbc_config, drop_after_collision_s=d.drop_after_collision_s,
-                                dense_tof_m=d.dense_tof_m, dense_neighbor_m=d.dense_neighbor_m,
-                                drop_infeasible=d.drop_infeasible, infeasible_repeat=d.infeasible_repeat):
+        for got in fly_rollouts(actor, jobs, pool, device=device, **fly_kw):
             data.add(got.obs, got.target)
             if not warm and not frozen:
                 normalizer.update(got.obs)
