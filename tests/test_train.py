@@ -405,6 +405,53 @@ def test_tilt_weight_weighs_the_roll_and_pitch_modes_of_the_rotor_error():
         config_from_dict({"dagger": {"tilt_weight": 0.0}}, "t.yaml")
 
 
+def test_the_huber_loss_is_quadratic_up_to_its_delta_and_linear_beyond():
+    import torch
+
+    from learn_hil.train.dagger import imitation_loss
+
+    target = torch.zeros((1, 4))
+    small = torch.tensor([[0.05, -0.02, 0.0, 0.08]])
+    assert float(imitation_loss(small, target, "huber-clip", huber_delta=0.1)) == pytest.approx(
+        float(imitation_loss(small, target, "mse-clip")))
+    big = torch.tensor([[0.5, 0.0, 0.0, 0.0]])  # 0.1 * (2 * 0.5 - 0.1) = 0.09 against 0.25 squared
+    assert float(imitation_loss(big, target, "huber-clip", huber_delta=0.1)) == pytest.approx(0.09 / 4)
+    # the saturation rule of mse-clip still holds: beyond a saturated target costs nothing
+    assert float(imitation_loss(torch.tensor([[1.7, 0, 0, 0]]), torch.tensor([[1.0, 0, 0, 0]]), "huber-clip")) == 0.0
+    with pytest.raises(TrainConfigError, match="dagger.huber_delta"):
+        config_from_dict({"dagger": {"huber_delta": 0.0}}, "h.yaml")
+    with pytest.raises(TrainConfigError, match="dagger.loss"):
+        config_from_dict({"dagger": {"loss": "l1"}}, "h.yaml")
+
+
+def test_mirrored_fitting_trains_on_mirror_images_and_stays_reproducible():
+    """With dagger.mirror, fitting a left-right biased dataset also teaches its mirror image: a net fitted on
+    one-sided samples with the mirror predicts the mirrored label for the mirrored input; without it, it does not."""
+    import torch
+
+    from learn_hil.policy.checkpoint import fresh_actor
+    from learn_hil.train.dagger import fit
+    from learn_hil.train.mirror import mirror_observation, mirror_thrusts
+
+    rng = np.random.default_rng(0)
+    obs = rng.normal(size=(2048, 62)).astype(np.float32)
+    obs[:, 1] = np.abs(obs[:, 1])  # every sample has its position error to the left
+    target = np.tanh(np.stack([obs[:, 1], -obs[:, 1], 0.5 * obs[:, 1], 0 * obs[:, 1]], 1)).astype(np.float32)
+    probe = mirror_observation(obs[:256])
+    want = mirror_thrusts(target[:256])
+    errs = {}
+    for mirror in (False, True):
+        actor = fresh_actor(seed=1)
+        actor.set_normalization(np.zeros(62, np.float32), np.ones(62, np.float32))
+        torch.manual_seed(0)
+        fit(actor, obs, target, epochs=30, batch_size=256, lr=3e-3, weight_decay=0.0, loss_kind="mse",
+            rng=np.random.default_rng(1), mirror=mirror)
+        with torch.no_grad():
+            raw, _ = actor(torch.from_numpy(probe))
+        errs[mirror] = float(np.mean((raw.numpy() - want) ** 2))
+    assert errs[True] < 0.5 * errs[False], errs
+
+
 def _warm_averaged_run(tmp_path, dagger_extra: str) -> dict:
     """A 3-iteration warm-started run (init.pt: a fresh actor with a fitted-looking normalisation)
     averaging iterations 1-2 into tmp_path/run/average.pt; `dagger_extra`: more dagger keys."""

@@ -8,7 +8,7 @@ naming the file and the dotted key::
     device: cpu
     hidden: 32
     dagger: {iterations, worlds, drones, settle_s, sample_every, beta0, beta_decay, epochs,
-             batch_size, lr, weight_decay, max_samples, loss, tilt_weight,
+             batch_size, lr, weight_decay, max_samples, loss, huber_delta, mirror, tilt_weight,
              proximity_weight, proximity_tof_m, proximity_neighbor_m, contact_weight, contact_tof_m,
              contact_neighbor_m, reservoir_samples, average_from, average_epochs, drop_after_collision_s,
              action_noise, action_noise_hold_s, dense_tof_m, dense_neighbor_m, drop_infeasible,
@@ -61,7 +61,11 @@ class DaggerConfig:
     lr_final: float = 3e-4  # learning rate of the last iteration (log-linear schedule)
     weight_decay: float = 0.0
     max_samples: int = 2_000_000  # aggregated dataset cap (oldest dropped first)
-    loss: str = "mse-clip"  # "mse" on raw a vs 2u-1, or "mse-clip" (no penalty beyond a saturated target)
+    loss: str = "mse-clip"  # "mse" on raw a vs 2u-1, "mse-clip" (no penalty beyond a saturated target), "huber-clip"
+    # each fitting sample is replaced by its left-right mirror image (y -> -y of world and body, rotors swapped) with
+    # probability 1/2: an exact symmetry of the simulator and the expert (tests/test_mirror.py)
+    mirror: bool = False
+    huber_delta: float = 0.1  # "huber-clip": raw-output errors beyond this cost linearly (0.1 = 5 % of full thrust)
     # extra loss weight of "encounter" samples: weight = 1 + proximity_weight where the ToF min range
     # < proximity_tof_m or the nearest neighbor is closer than proximity_neighbor_m (0: unweighted)
     proximity_weight: float = 0.0
@@ -215,7 +219,7 @@ def _plain(x: Any) -> Any:
 
 
 SCENARIO_NAMES = ("straight-line", "swap-goal", "hover")
-LOSSES = ("mse", "mse-clip")
+LOSSES = ("mse", "mse-clip", "huber-clip")
 
 
 def _convert(value: Any, tp: Any, where: str, err) -> Any:
@@ -296,6 +300,8 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("dagger.lr", f"learning rates must be > 0, got {d.lr} and {d.lr_final}")
     if d.loss not in LOSSES:
         raise err("dagger.loss", f"expected one of {', '.join(LOSSES)}, got {d.loss!r}")
+    if not d.huber_delta > 0:
+        raise err("dagger.huber_delta", f"must be > 0, got {d.huber_delta}")
     if not d.tilt_weight > 0:
         raise err("dagger.tilt_weight", f"must be > 0, got {d.tilt_weight}")
     if d.proximity_weight < 0 or d.reservoir_samples < 0:

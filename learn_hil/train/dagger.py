@@ -8,7 +8,9 @@ expert's thrusts, aggregates everything into one dataset, re-fits the observatio
 Loss ("mse-clip", default): the squared error between the raw output a (B, 4) and the target
 t = 2 u_expert - 1, except where the target is saturated (t = +-1): there any a beyond the
 bound gives the same flown thrust (u = 0.5 (clip(a) + 1)), so only a on the wrong side of the
-bound is penalised. "mse" is the plain squared error on a.
+bound is penalised. "mse" is the plain squared error on a. "huber-clip" is "mse-clip" with every error e
+beyond `huber_delta` costed linearly, delta (2|e| - delta), not e**2 (the same slope at delta): the few labels
+far from what the student can fit (an infeasible QP's held acceleration, a bang-bang push) pull on it less.
 
 Encounter weighting (`dagger.proximity_weight` > 0): samples whose ToF minimum range is below
 `proximity_tof_m` or whose nearest neighbor is closer than `proximity_neighbor_m` weigh
@@ -44,7 +46,8 @@ SATURATION = 1.0 - 1e-6
 ROTOR_MODES = 0.5 * np.sign(MIXER)
 
 
-def imitation_loss(raw, target, kind: str = "mse-clip", weight=None, tilt_weight: float = 1.0):
+def imitation_loss(raw, target, kind: str = "mse-clip", weight=None, tilt_weight: float = 1.0,
+                   huber_delta: float = 0.1):
     """Mean loss over (B, 4): see the module docstring. `weight` (B,) makes it a weighted mean over
     samples; `tilt_weight` weighs the roll and pitch modes of the error (`ROTOR_MODES`)."""
     import torch
@@ -61,9 +64,14 @@ def imitation_loss(raw, target, kind: str = "mse-clip", weight=None, tilt_weight
         modes = torch.as_tensor(ROTOR_MODES, dtype=err.dtype, device=err.device)
         scale = torch.tensor([1.0, tilt_weight, tilt_weight, 1.0], dtype=err.dtype, device=err.device).sqrt()
         err = (err @ modes.T) * scale
+    if kind == "huber-clip":
+        size = torch.abs(err)
+        cost = torch.where(size <= huber_delta, err**2, huber_delta * (2.0 * size - huber_delta))
+    else:
+        cost = err**2
     if weight is None:
-        return torch.mean(err**2)
-    per_sample = torch.mean(err**2, dim=-1)
+        return torch.mean(cost)
+    per_sample = torch.mean(cost, dim=-1)
     return torch.sum(per_sample * weight) / torch.clamp(torch.sum(weight), min=1e-12)
 
 
@@ -164,11 +172,14 @@ class Dataset:
 
 def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: int, lr: float,
         weight_decay: float, loss_kind: str, rng: np.random.Generator, device: str = "cpu",
-        optimizer=None, weight: np.ndarray | None = None, tilt_weight: float = 1.0,
-        on_epoch: Callable[[int], None] | None = None) -> tuple[list[float], object]:
+        optimizer=None, weight: np.ndarray | None = None, tilt_weight: float = 1.0, huber_delta: float = 0.1,
+        mirror: bool = False, on_epoch: Callable[[int], None] | None = None) -> tuple[list[float], object]:
     """Train `actor` on (obs (M, 62), target (M, 4)), optional per-sample loss `weight` (M,);
-    `on_epoch(epoch)` is called after each epoch; returns (mean loss per epoch, optimizer)."""
+    `on_epoch(epoch)` is called after each epoch; returns (mean loss per epoch, optimizer). `mirror`: each
+    minibatch sample is replaced by its left-right mirror image with probability 1/2 (`learn_hil.train.mirror`)."""
     import torch
+
+    from learn_hil.train.mirror import TorchMirror
 
     actor.train()
     if optimizer is None:
@@ -179,14 +190,19 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
     y_all = torch.from_numpy(target).to(device)
     w_all = None if weight is None else torch.from_numpy(weight).to(device)
     m = len(obs)
+    mirror_map = TorchMirror(torch, device) if mirror else None
     losses = []
     for _ in range(epochs):
         perm = torch.from_numpy(rng.permutation(m)).to(device)
         total, count = 0.0, 0
         for start in range(0, m, batch_size):
             idx = perm[start:start + batch_size]
-            raw, _ = actor(x_all[idx])
-            loss = imitation_loss(raw, y_all[idx], loss_kind, None if w_all is None else w_all[idx], tilt_weight)
+            x, y = x_all[idx], y_all[idx]
+            if mirror_map is not None:
+                x, y = mirror_map.apply(x, y, torch.from_numpy(rng.random(len(idx)) < 0.5).to(device))
+            raw, _ = actor(x)
+            loss = imitation_loss(raw, y, loss_kind, None if w_all is None else w_all[idx], tilt_weight,
+                                  huber_delta)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
@@ -201,12 +217,13 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
 
 
 def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device: str = "cpu",
-              tilt_weight: float = 1.0) -> float:
+              tilt_weight: float = 1.0, huber_delta: float = 0.1) -> float:
     import torch
 
     with torch.no_grad():
         raw, _ = actor(torch.from_numpy(obs).to(device))
-        return float(imitation_loss(raw, torch.from_numpy(target).to(device), loss_kind, tilt_weight=tilt_weight))
+        return float(imitation_loss(raw, torch.from_numpy(target).to(device), loss_kind, tilt_weight=tilt_weight,
+                                    huber_delta=huber_delta))
 
 
 def rollout_kwargs(cfg: TrainConfig) -> tuple[dict, dict]:
@@ -266,7 +283,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         if not warm:
             normalizer.apply_to(actor)
         new_obs, new_tgt = np.concatenate(fresh_obs), np.concatenate(fresh_tgt)
-        loss_before = eval_loss(actor, new_obs, new_tgt, d.loss, device, d.tilt_weight)
+        loss_before = eval_loss(actor, new_obs, new_tgt, d.loss, device, d.tilt_weight, d.huber_delta)
         frac = it / max(d.iterations - 1, 1)
         lr = math.exp(math.log(d.lr) + frac * (math.log(d.lr_final) - math.log(d.lr)))
         obs, tgt = data.arrays()
@@ -275,6 +292,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         losses, optimizer = fit(actor, obs, tgt, epochs=d.epochs, batch_size=d.batch_size, lr=lr,
                                 weight_decay=d.weight_decay, loss_kind=d.loss, rng=rng, device=device,
                                 optimizer=optimizer, weight=weight, tilt_weight=d.tilt_weight,
+                                huber_delta=d.huber_delta, mirror=d.mirror,
                                 on_epoch=None if on_epoch is None else (lambda e, it=it: on_epoch(it, e)))
         fit_s = time.perf_counter() - t_fit
         roll_s = sum(s["wall_s"] for s in roll_stats)

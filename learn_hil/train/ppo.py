@@ -283,7 +283,8 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
                             bc_tgt = torch.from_numpy(r_tgt).to(device)
                             bc_wt = None if r_w is None else torch.from_numpy(r_w).to(device)
                         bc = imitation_loss(bc_mean, bc_tgt, cfg.dagger.loss, weight=bc_wt,
-                                            tilt_weight=cfg.dagger.tilt_weight)
+                                            tilt_weight=cfg.dagger.tilt_weight,
+                                            huber_delta=cfg.dagger.huber_delta)
                         loss = loss + p.bc_weight * bc
                         bl += bc.item()
                 opt.zero_grad(set_to_none=True)

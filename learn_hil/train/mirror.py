@@ -1,0 +1,87 @@
+"""The left-right mirror of a training sample: the reflection y -> -y of the world and the body.
+
+The simulator, the ToF model and the SBC expert treat left and right alike, so a flight seen in a
+mirror is another valid flight: its observation is a signed permutation of the original's and its
+expert thrusts a permutation. `dagger.mirror` trains on both (each fitting sample is mirrored with
+probability 1/2), which doubles the distinct encounters the student learns from near obstacles.
+
+In the observation (`learn_hil.onboard.layout`), with M = diag(1, -1, 1):
+- world vectors (position and velocity errors, neighbor dp and dv) flip their y;
+- R - R_goal becomes M (R - R_goal) M: entry (i, j) times m_i m_j;
+- body rates are a pseudo-vector, omega -> -M omega: x and z flip;
+- ToF: the front and back sensors keep their place with their zones reversed (j -> 7 - j), the left
+  and right sensors swap, zones reversed;
+- a missing neighbor keeps the placeholder (it is not a position).
+Rotors: m1 front-right <-> m4 front-left, m2 back-right <-> m3 back-left (the mirror also swaps the
+spin directions, so the mirrored drone is the same airframe).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from learn_hil.onboard import layout
+
+_M = np.array([1.0, -1.0, 1.0])
+ACTION_INDEX = np.array([3, 2, 1, 0])
+_TOF_SENSOR_OF = np.array([0, 3, 2, 1])  # front, left, back, right -> front, right, back, left
+
+
+def _observation_map() -> tuple[np.ndarray, np.ndarray]:
+    index = np.arange(layout.OBS_DIM)
+    sign = np.ones(layout.OBS_DIM)
+    sign[0:3] = _M
+    sign[3:6] = _M
+    sign[6:15] = np.outer(_M, _M).reshape(-1)
+    sign[15:18] = -_M
+    for k in range(layout.NEIGHBOR_K):
+        base = layout.SELF_DIM + k * layout.NEIGHBOR_FEATURES
+        sign[base:base + 3] = _M
+        sign[base + 3:base + 6] = _M
+    tof0 = layout.TOF_SLICE.start
+    for s in range(layout.TOF_SENSORS):
+        for j in range(layout.TOF_ZONES):
+            index[tof0 + layout.TOF_ZONES * s + j] = tof0 + layout.TOF_ZONES * _TOF_SENSOR_OF[s] + (layout.TOF_ZONES - 1 - j)
+    return index, sign
+
+
+OBS_INDEX, OBS_SIGN = _observation_map()
+_PLACEHOLDER = np.array(layout.NEIGHBOR_PLACEHOLDER_DP_M, np.float32)
+
+
+def mirror_observation(obs: np.ndarray) -> np.ndarray:
+    """(..., 62) observations -> their mirror images (float32)."""
+    obs = np.asarray(obs, np.float32)
+    out = (obs[..., OBS_INDEX] * OBS_SIGN).astype(np.float32)
+    for k in range(layout.NEIGHBOR_K):
+        base = layout.SELF_DIM + k * layout.NEIGHBOR_FEATURES
+        missing = np.all(obs[..., base:base + 3] == _PLACEHOLDER, axis=-1)
+        out[..., base + 1] = np.where(missing, obs[..., base + 1], out[..., base + 1])
+    return out
+
+
+def mirror_thrusts(u: np.ndarray) -> np.ndarray:
+    """(..., 4) rotor thrusts (or raw outputs) -> those of the mirrored drone."""
+    return np.asarray(u)[..., ACTION_INDEX]
+
+
+class TorchMirror:
+    """`mirror_observation` / `mirror_thrusts` on torch tensors of one device, for the fitting loop."""
+
+    def __init__(self, torch, device: str = "cpu"):
+        self.torch = torch
+        self.index = torch.as_tensor(OBS_INDEX, device=device)
+        self.sign = torch.as_tensor(OBS_SIGN, dtype=torch.float32, device=device)
+        self.action_index = torch.as_tensor(ACTION_INDEX, device=device)
+        self.placeholder = torch.as_tensor(_PLACEHOLDER, device=device)
+
+    def apply(self, x, y, flip):
+        """Mirror the rows of x (B, 62), y (B, 4) where flip (B,) bool is true."""
+        torch = self.torch
+        xm = x[:, self.index] * self.sign
+        for k in range(layout.NEIGHBOR_K):
+            base = layout.SELF_DIM + k * layout.NEIGHBOR_FEATURES
+            missing = torch.all(x[:, base:base + 3] == self.placeholder, dim=1)
+            xm[:, base + 1] = torch.where(missing, x[:, base + 1], xm[:, base + 1])
+        f = flip[:, None]
+        return torch.where(f, xm, x), torch.where(f, y[:, self.action_index], y)
