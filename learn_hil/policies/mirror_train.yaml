@@ -5,6 +5,12 @@
 # worlds to 0.0067 and held-out ones to 0.0101): the mirror doubles the distinct encounters. One leg from 57348104,
 # seed 53:
 #   learn-hil train learn_hil/policies/mirror_train.yaml --out /work/train_mirror
+# Result (2026-12-14, thirteenth session; 21.7 min on one core next to another run): average.pt (iterations 7-13,
+# hash 3c704d57); weighted loss 0.0030-0.0034. 50 held-out Swap Goal trials, sweep seeds 0-3:
+# 0.905 / 0.892 / 0.890 / 0.948, mean 0.909 (57348104: mean 0.915). Level: twice the distinct encounters do not
+# lower the contacts (quad-quad 3.3-7.0 %, obstacle 3.3-8.3 % of the quads). The shipped policy itself made
+# mirror-symmetric at test time (the mean of its thrusts and the permuted thrusts of the mirrored observation,
+# /work/diag/symeval.py, sweep seed 0): 0.895 against 0.905. Not shipped.
 base: default_train.yaml  # this recipe, with the keys below changed
 seed: 53
 init_checkpoint: default.pt
