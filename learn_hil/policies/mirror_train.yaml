@@ -10,7 +10,7 @@
 # 0.905 / 0.892 / 0.890 / 0.948, mean 0.909 (57348104: mean 0.915). Level: twice the distinct encounters do not
 # lower the contacts (quad-quad 3.3-7.0 %, obstacle 3.3-8.3 % of the quads). The shipped policy itself made
 # mirror-symmetric at test time (the mean of its thrusts and the permuted thrusts of the mirrored observation,
-# /work/diag/symeval.py, sweep seed 0): 0.895 against 0.905. Not shipped.
+# flown through a throwaway wrapper of LearnController, not kept; sweep seed 0): 0.895 against 0.905. Not shipped.
 base: default_train.yaml  # this recipe, with the keys below changed
 seed: 53
 init_checkpoint: default.pt
