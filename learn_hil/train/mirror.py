@@ -51,13 +51,10 @@ _PLACEHOLDER = np.array(layout.NEIGHBOR_PLACEHOLDER_DP_M, np.float32)
 
 def mirror_observation(obs: np.ndarray) -> np.ndarray:
     """(..., 62) observations -> their mirror images (float32)."""
-    obs = np.asarray(obs, np.float32)
-    out = (obs[..., OBS_INDEX] * OBS_SIGN).astype(np.float32)
-    for k in range(layout.NEIGHBOR_K):
-        base = layout.SELF_DIM + k * layout.NEIGHBOR_FEATURES
-        missing = np.all(obs[..., base:base + 3] == _PLACEHOLDER, axis=-1)
-        out[..., base + 1] = np.where(missing, obs[..., base + 1], out[..., base + 1])
-    return out
+    import torch
+
+    x = torch.from_numpy(np.ascontiguousarray(obs, np.float32).reshape(-1, layout.OBS_DIM))
+    return TorchMirror(torch).observations(x).numpy().reshape(np.shape(obs))
 
 
 def mirror_thrusts(u: np.ndarray) -> np.ndarray:
@@ -66,7 +63,7 @@ def mirror_thrusts(u: np.ndarray) -> np.ndarray:
 
 
 class TorchMirror:
-    """`mirror_observation` / `mirror_thrusts` on torch tensors of one device, for the fitting loop."""
+    """The mirror on torch tensors of one device: the fitting loop's, and `mirror_observation`'s."""
 
     def __init__(self, torch, device: str = "cpu"):
         self.torch = torch
@@ -75,13 +72,17 @@ class TorchMirror:
         self.action_index = torch.as_tensor(ACTION_INDEX, device=device)
         self.placeholder = torch.as_tensor(_PLACEHOLDER, device=device)
 
-    def apply(self, x, y, flip):
-        """Mirror the rows of x (B, 62), y (B, 4) where flip (B,) bool is true."""
+    def observations(self, x):
+        """x (B, 62) -> its mirror images (a missing neighbor keeps the placeholder)."""
         torch = self.torch
         xm = x[:, self.index] * self.sign
         for k in range(layout.NEIGHBOR_K):
             base = layout.SELF_DIM + k * layout.NEIGHBOR_FEATURES
             missing = torch.all(x[:, base:base + 3] == self.placeholder, dim=1)
             xm[:, base + 1] = torch.where(missing, x[:, base + 1], xm[:, base + 1])
+        return xm
+
+    def apply(self, x, y, flip):
+        """Mirror the rows of x (B, 62), y (B, 4) where flip (B,) bool is true."""
         f = flip[:, None]
-        return torch.where(f, xm, x), torch.where(f, y[:, self.action_index], y)
+        return self.torch.where(f, self.observations(x), x), self.torch.where(f, y[:, self.action_index], y)
