@@ -7,6 +7,8 @@
 # 0.838 / 0.905 / 0.905 / 0.943, mean 0.898, 44 min from nothing (25.8 + 18.4). Without the mirror the chain's
 # second leg (scratchleg2, 71f21c59) flew 0.805 on seed 0 and its third (scratchleg3, 3bcabc8c, about 75 min from
 # nothing) a mean of 0.887; the shipped 57348104: 0.915.
+# Rebuilt from this recipe (--workers 2, 18.9 min): the same hash at every iteration and average.pt 1d734f6b, bit for
+# bit, so the mirror's coin flips are reproducible.
 base: default_train.yaml  # this recipe, with the keys below changed
 seed: 31
 init_checkpoint: scratchmirror_56689625.pt
