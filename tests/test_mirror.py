@@ -4,18 +4,22 @@ a mission flown in a mirror gives the mirrored observations and the permuted exp
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import torch
 
-from learn_hil.control import SBCConfig, SBCController
+from learn_hil.control import SBCController
 from learn_hil.mission import Cylinder
 from learn_hil.onboard import layout
 from learn_hil.onboard.observation import build_observation
 from learn_hil.sim.radio import RadioConfig
 from learn_hil.sim.simulator import Simulator
 from learn_hil.sim.world import make_scenario, mission_obstacles
+from learn_hil.train.config import expert_config, load_config
 from learn_hil.train.mirror import ACTION_INDEX, OBS_INDEX, TorchMirror, mirror_observation, mirror_thrusts
+
+SHIPPED_RECIPE = Path(__file__).resolve().parents[1] / "learn_hil" / "policies" / "default_train.yaml"
 
 
 def mirrored_mission(mission):
@@ -35,8 +39,7 @@ def mirrored_mission(mission):
 def fly(mission, steps):
     """(steps, N, 62) observations and (steps, N, 4) expert thrusts of the SBC flying `mission`."""
     sim = Simulator(mission, seed=3, noise=False, radio=RadioConfig(rate_hz=50.0, loss=0.0))
-    expert = SBCController(SBCConfig(class_k_gain=1.0, obstacle_margin_m=0.08, tof_view_only=True,
-                                     radio_view_only=True, max_tracking_error_m=1.0))
+    expert = SBCController(expert_config(load_config(SHIPPED_RECIPE)))  # the shipped policy's training expert
     expert.reset(sim)
     obs, thrusts = [], []
     for _ in range(steps):

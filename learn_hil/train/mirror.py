@@ -21,10 +21,26 @@ from __future__ import annotations
 import numpy as np
 
 from learn_hil.onboard import layout
+from learn_hil.sim.params import MIXER
 
 _M = np.array([1.0, -1.0, 1.0])
-ACTION_INDEX = np.array([3, 2, 1, 0])
-_TOF_SENSOR_OF = np.array([0, 3, 2, 1])  # front, left, back, right -> front, right, back, left
+
+
+def _rotor_map() -> np.ndarray:
+    """The rotor permutation P with MIXER[:, P] = diag(1, -1, 1, -1) MIXER: the mirrored drone's roll and yaw
+    torques are the negated ones, its collective and pitch the same (m1 <-> m4, m2 <-> m3)."""
+    want = np.diag([1.0, -1.0, 1.0, -1.0]) @ MIXER
+    return np.array([int(np.argmin(np.abs(MIXER - want[:, [i]]).sum(axis=0))) for i in range(4)])
+
+
+def _tof_map() -> np.ndarray:
+    """Ray k of the mirror image reads the ray whose body yaw is minus ray k's (`layout.tof_ray_yaw_body_rad`)."""
+    yaw = layout.tof_ray_yaw_body_rad()
+    gap = np.angle(np.exp(1j * (-yaw[:, None] - yaw[None, :])))
+    return np.argmin(np.abs(gap), axis=1)
+
+
+ACTION_INDEX = _rotor_map()
 
 
 def _observation_map() -> tuple[np.ndarray, np.ndarray]:
@@ -38,10 +54,7 @@ def _observation_map() -> tuple[np.ndarray, np.ndarray]:
         base = layout.SELF_DIM + k * layout.NEIGHBOR_FEATURES
         sign[base:base + 3] = _M
         sign[base + 3:base + 6] = _M
-    tof0 = layout.TOF_SLICE.start
-    for s in range(layout.TOF_SENSORS):
-        for j in range(layout.TOF_ZONES):
-            index[tof0 + layout.TOF_ZONES * s + j] = tof0 + layout.TOF_ZONES * _TOF_SENSOR_OF[s] + (layout.TOF_ZONES - 1 - j)
+    index[layout.TOF_SLICE] = layout.TOF_SLICE.start + _tof_map()
     return index, sign
 
 
