@@ -58,6 +58,71 @@ def test_obstacle_vs_obstacle_infeasible_still_falls_back():
     assert flt.fallback_count == 1 and flt.relaxed_count == 0
 
 
+def obstacle_deep_inside(cfg: SBCConfig):
+    """One drone past an obstacle's margin: its row asks a_x <= -5 (more than the 2 m/s^2 box gives), a
+    wall row a_y <= 0.4; a_des points into the obstacle."""
+    a_des, g, b, h, active = squeeze(cfg)
+    k = cfg.neighbor_k
+    active[0, 0] = False
+    b[0, k] = -5.0
+    g[0, k + 2] = [0.0, 1.0, 0.0]
+    b[0, k + 2] = 0.4
+    active[0, k + 2] = True
+    return np.array([[1.0, 1.0, 0.3]]), g, b, h, active
+
+
+def test_soft_fallback_pushes_as_hard_as_the_box_allows_whatever_the_history():
+    cfg = SBCConfig(soft_fallback=True)
+    pushes = []
+    for last in ([9.0, 9.0, 9.0], [0.0, 0.0, 0.0]):  # two histories, one state
+        flt = SafetyFilter(1, cfg)
+        flt.last_safe[:] = last
+        pushes.append(flt.filter(*obstacle_deep_inside(cfg)))
+        assert flt.fallback_count == 1
+    np.testing.assert_allclose(pushes[0], pushes[1], atol=1e-9)
+    a = pushes[0][0]
+    # the whole box away from the obstacle; the other axes as close to a_des as the (slackened) rows let
+    assert abs(a[0] + cfg.alpha_max_mps2) < 1e-5
+    assert abs(a[1] - 1.0) < 1e-6 and abs(a[2] - 0.3) < 1e-9  # the wall row, slackened by 3, no longer binds
+    # the reference holds the last safe acceleration
+    ref = SafetyFilter(1, SBCConfig())
+    ref.last_safe[:] = [0.1, 0.2, 0.3]
+    np.testing.assert_allclose(ref.filter(*obstacle_deep_inside(cfg))[0], [0.1, 0.2, 0.3])
+
+
+def test_soft_fallback_meets_the_rows_with_the_smallest_slack():
+    cfg = SBCConfig(soft_fallback=True)
+    a_des, g, b, h, active = obstacle_deep_inside(cfg)
+    k = cfg.neighbor_k
+    g[0, k + 1] = [-1.0, 0.0, 0.0]  # a second obstacle on the other side: a_x >= 1 (opposite the first)
+    b[0, k + 1] = -1.0
+    active[0, k + 1] = True
+    flt = SafetyFilter(1, cfg)
+    a = flt.filter(a_des, g, b, h, active)[0]
+    # a_x <= -5 + t and a_x >= 1 - t: the least uniform slack is t = 3, met at a_x = -2
+    assert flt.fallback_count == 1
+    assert abs(a[0] + 2.0) < 1e-5
+    violation = np.einsum("mi,i->m", g[0], a) - b[0]
+    assert np.max(violation[active[0]]) <= 3.0 + 1e-5
+
+
+def test_soft_fallback_between_two_obstacles_splits_the_slack_by_bisection():
+    # a_x <= -0.5 and a_x >= 1.5: each row alone fits in the box (no one-row bound), together they need t = 1
+    cfg = SBCConfig(soft_fallback=True)
+    a_des, g, b, h, active = squeeze(cfg)
+    k = cfg.neighbor_k
+    g[0, 0] = 0.0
+    active[0, 0] = False
+    g[0, k + 1] = [-1.0, 0.0, 0.0]
+    b[0, k + 1] = -1.5
+    active[0, k + 1] = True
+    for solver in ("active-set", "osqp-batch"):
+        flt = SafetyFilter(1, cfg, solver=solver)
+        a = flt.filter(a_des, g, b, h, active)[0]
+        assert flt.fallback_count == 1
+        assert abs(a[0] - 0.5) < 2e-3 and abs(a[1] - 0.2) < 1e-3
+
+
 def test_osqp_reference_relaxes_too():
     cfg = SBCConfig()
     flt = SafetyFilter(1, cfg, solver="osqp-batch")

@@ -36,6 +36,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         """Train: rollouts, checkpoints every iteration (out/*.pt, best.pt), curves in out/curves.csv."""
         from tqdm import tqdm
 
+        from learn_hil.train.chain import read_chain
         from learn_hil.train.config import TrainConfigError, load_config
         from learn_hil.train.trainer import default_workers, train, with_seed
 
@@ -43,6 +44,10 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             raise TrainConfigError(f"--device: expected cpu or cuda, got {device!r}")
         if workers is not None and workers < 1:
             raise TrainConfigError(f"--workers: expected a count >= 1, got {workers}")
+        if read_chain(config) is not None:
+            _train_chain(config, out, device=device, seed=seed, no_eval=no_eval, workers=workers, json=json,
+                         show_config=show_config)
+            return
         cfg = with_seed(load_config(config), seed)
         if show_config:
             print(cfg.to_yaml(), end="")
@@ -72,6 +77,47 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                 avg = summary["average"]
                 print(f"average of iterations {avg['iterations'][0]}-{avg['iterations'][-1]} -> {avg['path']} "
                       f"(hash {avg['hash']}, score {avg.get('eval_score')})")
+
+    def _train_chain(config: Path, out: Path, *, device: str | None, seed: int | None, no_eval: bool,
+                     workers: int | None, json: bool, show_config: bool) -> None:
+        """`learn-hil train CHAIN`: every leg of a chain recipe (`learn_hil/train/chain.py`)."""
+        from tqdm import tqdm
+
+        from learn_hil.train.chain import load_chain, train_chain
+        from learn_hil.train.config import TrainConfigError
+        from learn_hil.train.trainer import default_workers
+
+        if seed is not None:
+            raise TrainConfigError(f"--seed: {config} is a chain recipe; each leg's recipe sets its seed")
+        legs = load_chain(config)
+        if show_config:
+            for k, cfg in enumerate(legs, start=1):
+                print(f"# leg {k}: {cfg.source_path}")
+                print(cfg.to_yaml(), end="")
+            return
+        total = sum(c.dagger.iterations + (c.ppo.iterations if c.ppo.enabled else 0) for c in legs)
+        bar = tqdm(total=total, desc="chain", unit="it", disable=json, dynamic_ncols=True)
+
+        def progress(leg: int, event: str, record: dict) -> None:
+            if event == "batch":
+                bar.set_postfix_str(f"leg {leg} rollout {record['kind']} {record['drone_steps_per_s']:.0f} drone-steps/s")
+                return
+            bar.update(1)
+            bar.write(f"[leg {leg} {record['stage']} {record['iteration']:3d}] {_fmt(record)} "
+                      f"t={record.get('elapsed_total_s', 0):.0f}s")
+
+        result = train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
+                             workers=default_workers() if workers is None else workers)
+        bar.close()
+        if json:
+            print_json(result)
+            return
+        for leg in result["legs"]:
+            same = {True: " (the recipe's warm start, bit for bit)", False: f" (its recipe names "
+                    f"{leg['recipe_start_hash']})"}.get(leg.get("same_as_recipe"), "")
+            print(f"leg {leg['leg']} {Path(leg['recipe']).name}: from {leg['start']}{same} -> {leg['hash']} "
+                  f"in {leg['minutes']:.1f} min")
+        print(f"done in {result['minutes']:.1f} min -> {result.get('average')} (hash {result.get('hash')})")
 
     @bench.command("rollouts")
     def bench_rollouts(batches: int = typer.Option(2, help="rollout batches (16 worlds x 8 drones each)"),

@@ -23,7 +23,11 @@ vectorised dual active-set method (`active_set.py`, the default) or by OSQP (`qp
 When a drone's QP is infeasible (in practice: a neighbor row against an obstacle row with nearly
 opposite normals) it is solved again with its neighbor rows dropped, obstacles, walls, floor,
 ceiling and box kept hard (`relaxed_count`); only when even that has no solution does it fall back
-to its last safe acceleration (`fallback_count`). `infeasible_count` counts both.
+to its last safe acceleration (`fallback_count`). `infeasible_count` counts both. With
+`SBCConfig.soft_fallback` (training) that last case gets the least-violating acceleration instead: the
+smallest uniform slack on the obstacle, wall, floor and ceiling rows that makes the QP feasible (found by
+bisection; neighbor rows dropped, box kept), i.e. the hardest push away the box allows, a function of the
+state and not of the drone's history.
 
 Deadlock resolution (`deadlock.py`, off by default: `SBCConfig.deadlock_resolution`): a blocked drone's a_des gets a consistent
 right-hand bias before the QP (see `SBCConfig.deadlock_*`).
@@ -65,6 +69,9 @@ class SBCConfig:
     # infeasible QP: solve again with the neighbor rows dropped (obstacles, walls, box stay hard);
     # False: the reference behaviour (last safe acceleration at once)
     relax_neighbors_when_infeasible: bool = True
+    # still infeasible without the neighbor rows: False holds the last safe acceleration (the reference); True
+    # solves with the smallest uniform slack on the other barrier rows (a label the state determines)
+    soft_fallback: bool = False
     # deadlock resolution (deadlock.py): a drone is blocked when an obstacle/neighbor row bound at
     # the last step, it is slower than deadlock_speed_mps and further than deadlock_error_m from its
     # reference; then a_des is capped to deadlock_cap_mps2 and gets deadlock_bias_mps2 to its right
@@ -349,7 +356,11 @@ class SafetyFilter:
                 a[idx[ok]] = a_r[ok]
                 relaxed[idx[ok]] = True
         fallback = bad & ~relaxed
-        a = np.where(fallback[:, None], self.last_safe, a)
+        if fallback.any() and self.config.soft_fallback:
+            idx = np.flatnonzero(fallback)
+            a[idx] = _least_violating(self, a_des[idx], g[idx], b[idx], active[idx])
+        else:
+            a = np.where(fallback[:, None], self.last_safe, a)
         self.last_safe = a.copy()
         self.last_feasible = feasible
         self.infeasible_count += int(bad.sum())
@@ -399,6 +410,39 @@ class SafetyFilter:
             "blocked_steps": self.blocked_steps,
             "infeasible_per_drone": self.infeasible_per_drone.tolist(),
         }
+
+
+SOFT_BISECTION_STEPS = 12  # halvings of the slack interval left when the one-row bound is not enough
+
+
+def _least_violating(
+    flt: SafetyFilter, a_des: np.ndarray, g: np.ndarray, b: np.ndarray, active: np.ndarray
+) -> np.ndarray:
+    """(P, 3) accelerations for P problems infeasible even without their neighbor rows: the QP's solution with
+    every other barrier row's bound raised by the smallest uniform slack t that makes it feasible. The box stays
+    hard. No row can be met with less than t_row = -b - alpha_max |G|_1 (its best point in the box), so
+    t >= max t_row; that bound is tried first (one solve: it is exact when one row is the whole conflict, as when a
+    drone is deep in one obstacle's margin), then bisection up to max(-b), where a = 0 meets every row."""
+    k = flt.config.neighbor_k
+    box = flt.config.alpha_max_mps2
+    act = active.copy()
+    act[:, :k] = False
+    solve = flt._qp.solve if _same_size(flt._qp, act) else (lambda *p: _solve_subset(flt, *p))
+    lo = np.max(np.where(act, -b - box * np.abs(g).sum(axis=2), 0.0), axis=1)
+    lo = np.maximum(lo, 0.0) * (1.0 + 1e-9) + 1e-9
+    hi = np.maximum(np.max(np.where(act, -b, 0.0), axis=1), lo) + 1e-9
+    a, ok = solve(a_des, g, b + lo[:, None], act)
+    todo = np.flatnonzero(~ok)
+    if todo.size:
+        lo_t, hi_t = lo[todo], hi[todo]
+        for _ in range(SOFT_BISECTION_STEPS):
+            mid = 0.5 * (lo_t + hi_t)
+            _, ok_t = solve(a_des[todo], g[todo], b[todo] + mid[:, None], act[todo])
+            hi_t = np.where(ok_t, mid, hi_t)
+            lo_t = np.where(ok_t, lo_t, mid)
+        a_t, ok_t = solve(a_des[todo], g[todo], b[todo] + hi_t[:, None], act[todo])
+        a[todo] = np.where(ok_t[:, None], a_t, np.clip(a_des[todo], -box, box))
+    return a
 
 
 def _same_size(qp: object, idx: np.ndarray) -> bool:

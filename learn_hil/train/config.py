@@ -376,9 +376,11 @@ def _validate(cfg: TrainConfig, err) -> None:
         raise err("randomization.radio_rate_hz", "rates must be > 0")
 
 
-def config_from_dict(data: dict | None, source: str = "<config>", origin: dict[str, Path] | None = None) -> TrainConfig:
+def config_from_dict(data: dict | None, source: str = "<config>", origin: dict[str, Path] | None = None, *,
+                     check_init: bool = True) -> TrainConfig:
     """Build and validate a `TrainConfig` from a plain mapping (as read from YAML); `origin` maps a dotted key
-    to the base file that set it (`load_config`), which an error on that key then names too."""
+    to the base file that set it (`load_config`), which an error on that key then names too. `check_init`: the
+    init_checkpoint must exist (a chain's later legs start from the previous leg instead)."""
 
     def err(key: str, problem: str) -> TrainConfigError:
         parts = key.split(".")
@@ -395,7 +397,7 @@ def config_from_dict(data: dict | None, source: str = "<config>", origin: dict[s
     cfg = _build(TrainConfig, data, "", err)
     _validate(cfg, err)
     cfg.source_path = source
-    if cfg.init_checkpoint is not None and not resolve_init_checkpoint(cfg).is_file():
+    if check_init and cfg.init_checkpoint is not None and not resolve_init_checkpoint(cfg).is_file():
         raise err("init_checkpoint", f"checkpoint not found: {resolve_init_checkpoint(cfg)}")
     return cfg
 
@@ -484,8 +486,8 @@ def _merged(base: dict, over: dict) -> dict:
     return out
 
 
-def load_config(path: str | Path) -> TrainConfig:
+def load_config(path: str | Path, *, check_init: bool = True) -> TrainConfig:
     """Load a training config YAML file (and its `base:` chain); raises TrainConfigError naming the file and key."""
     path = Path(path)
     data, origin = _read_recipe(path)
-    return config_from_dict(data, str(path), origin)
+    return config_from_dict(data, str(path), origin, check_init=check_init)

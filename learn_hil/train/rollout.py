@@ -293,7 +293,8 @@ def fly_rollout(actor, job: RolloutJob, *, sample_every: int, device: str = "cpu
              "infeasible_repeated": infeasible_repeated, "wall_s": wall, "drone_steps_per_s": n_steps * w * n / wall,
              "expert_s": expert_time, "student_s": student_time,
              "qq": float((sim.contacts.qq_collisions > 0).mean()), "qo": float((sim.contacts.qo_collisions > 0).mean()),
-             "crashed": float(sim.contacts.crashed.mean()), "qp_infeasible": int(expert.infeasible_count)}
+             "crashed": float(sim.contacts.crashed.mean()), "qp_infeasible": int(expert.infeasible_count),
+             "qp_relaxed": int(expert.filter.relaxed_count), "qp_fallback": int(expert.filter.fallback_count)}
     return DaggerData(obs, tgt, stats)
 
 

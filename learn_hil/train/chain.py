@@ -1,0 +1,106 @@
+"""A chain recipe: training legs run one after another, each warm-started from the previous leg's average.
+
+    # scratchchain_train.yaml
+    chain: [scratchmirror_train.yaml, scratchmirrorleg2_train.yaml, scratchmirrorleg3_train.yaml]
+
+The legs are ordinary recipes (relative to the chain file). The first leg starts as its recipe says (from scratch,
+or from its init_checkpoint). Every later leg starts from `out/leg<k-1>/average.pt` instead of the init_checkpoint
+its recipe names; the hash that recipe names is compared with the one the chain made, so a chain that rebuilds its
+legs bit for bit says so (`same_as_recipe`). The last leg's average is copied to `out/average.pt`, and
+`out/chain.json` records each leg's file, warm start, hash and minutes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from learn_hil.train.config import TrainConfig, TrainConfigError, load_config
+
+
+def read_chain(path: str | Path) -> list[Path] | None:
+    """The leg files of a chain recipe, or None when `path` is an ordinary recipe. Raises TrainConfigError."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        return None  # load_config names the missing file
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        return None  # load_config reports the syntax error
+    if not isinstance(data, dict) or "chain" not in data:
+        return None
+    extra = sorted(set(data) - {"chain"})
+    if extra:
+        raise TrainConfigError(f"{path}: {extra[0]}: a chain recipe holds only `chain:` (a list of leg recipes); "
+                               "set the key in a leg's recipe")
+    legs = data["chain"]
+    if not isinstance(legs, list) or not legs or not all(isinstance(x, str) and x for x in legs):
+        raise TrainConfigError(f"{path}: chain: expected a non-empty list of leg recipe files, got {legs!r}")
+    return [path.parent / leg for leg in legs]
+
+
+def load_chain(path: str | Path) -> list[TrainConfig]:
+    """Every leg's resolved recipe; every leg but the last must write an average (`dagger.average_from`)."""
+    files = read_chain(path)
+    if files is None:
+        raise TrainConfigError(f"{path}: not a chain recipe (expected a `chain:` list)")
+    legs = []
+    for k, file in enumerate(files):
+        if not file.is_file():
+            raise TrainConfigError(f"{path}: chain: leg {k + 1} {file.name} not found in {file.parent}")
+        cfg = load_config(file, check_init=k == 0)  # a later leg starts from the leg before it
+        if k < len(files) - 1 and cfg.dagger.average_from is None:
+            raise TrainConfigError(f"{file}: dagger.average_from: leg {k + 1} of {path} must write average.pt "
+                                   "for the next leg to start from (expected an iteration)")
+        legs.append(cfg)
+    return legs
+
+
+def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = None,
+                progress: Callable[[int, str, dict], None] | None = None, evaluate: bool = True,
+                workers: int = 1, max_steps: int | None = None) -> dict:
+    """Train every leg of the chain recipe at `path` into out/leg<k>/; returns (and writes to out/chain.json)
+    the chain's summary. progress(leg, event, record) wraps `train`'s progress with the leg number."""
+    from learn_hil.train.trainer import train
+
+    legs = load_chain(path)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    records: list[dict] = []
+    t0 = time.perf_counter()
+    previous: dict | None = None
+    for k, cfg in enumerate(legs, start=1):
+        named_hash = cfg.init_checkpoint_hash
+        if previous is not None:
+            cfg = dataclasses.replace(cfg, init_checkpoint=str(Path(previous["path"]).resolve()),
+                                      init_checkpoint_hash=None)
+        t_leg = time.perf_counter()
+        leg_progress = None if progress is None else (lambda event, record, k=k: progress(k, event, record))
+        summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
+                        workers=workers, max_steps=max_steps)
+        average = summary.get("average")
+        if previous is not None:
+            start = previous["hash"]
+        else:
+            start = "scratch" if cfg.init_checkpoint is None else str(cfg.init_checkpoint)
+        record = {"leg": k, "recipe": str(cfg.source_path), "seed": cfg.seed, "start": start,
+                  "recipe_start_hash": named_hash,
+                  "hash": None if average is None else average["hash"],
+                  "path": None if average is None else average["path"],
+                  "minutes": (time.perf_counter() - t_leg) / 60.0}
+        if previous is not None and named_hash is not None:
+            record["same_as_recipe"] = previous["hash"] == named_hash
+        records.append(record)
+        previous = record
+    result = {"chain": str(path), "legs": records, "minutes": (time.perf_counter() - t0) / 60.0}
+    if previous is not None and previous["path"] is not None:
+        shutil.copyfile(previous["path"], out / "average.pt")
+        result.update(average=str(out / "average.pt"), hash=previous["hash"])
+    (out / "chain.json").write_text(json.dumps(result, indent=1))
+    return result

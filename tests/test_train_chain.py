@@ -1,0 +1,95 @@
+"""Chain recipes (`learn_hil/train/chain.py`): legs run in turn, each from the previous leg's average."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from learn_hil.train.config import load_config
+
+TINY_DAGGER = ("dagger: {{iterations: 2, worlds: 1, drones: 3, sample_every: 2, batch_size: 128, beta0: 0.5, "
+               "epochs: 1, average_from: 1}}\nscenarios: {{weights: {{straight-line: 1.0}}}}\nseed: {seed}\n")
+
+
+def _write_legs(tmp_path, leg2_start: str = "leg1_alone/average.pt", leg2_hash: str | None = None):
+    (tmp_path / "leg1.yaml").write_text(TINY_DAGGER.format(seed=3))
+    named = f"init_checkpoint_hash: '{leg2_hash}'\n" if leg2_hash else ""
+    (tmp_path / "leg2.yaml").write_text(TINY_DAGGER.format(seed=4) + f"init_checkpoint: {leg2_start}\n" + named)
+    (tmp_path / "chain.yaml").write_text("# two tiny legs\nchain: [leg1.yaml, leg2.yaml]\n")
+
+
+def test_a_chain_rebuilds_its_legs_trained_one_by_one(tmp_path):
+    """Leg 2 of the chain starts from leg 1's average and gives the same weights as leg 2 trained by itself
+    from leg 1 trained by itself; the chain says so, and copies the last average to out/average.pt."""
+    from learn_hil.policy.checkpoint import load_checkpoint
+    from learn_hil.train.chain import train_chain
+    from learn_hil.train.trainer import train
+
+    _write_legs(tmp_path)
+    one = train(load_config(tmp_path / "leg1.yaml"), tmp_path / "leg1_alone", max_steps=30, evaluate=False)
+    _write_legs(tmp_path, leg2_hash=one["average"]["hash"])
+    two = train(load_config(tmp_path / "leg2.yaml"), tmp_path / "leg2_alone", max_steps=30, evaluate=False)
+    assert two["average"]["hash"] != one["average"]["hash"]
+
+    result = train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30)
+    legs = result["legs"]
+    assert [leg["hash"] for leg in legs] == [one["average"]["hash"], two["average"]["hash"]]
+    assert legs[0]["start"] == "scratch" and legs[1]["start"] == one["average"]["hash"]
+    assert legs[1]["same_as_recipe"] is True
+    _, meta = load_checkpoint(tmp_path / "out" / "leg2" / "average.pt")
+    assert meta["init_hash"] == one["average"]["hash"]
+    assert meta["init_checkpoint"] == str((tmp_path / "out" / "leg1" / "average.pt").resolve())
+    assert load_checkpoint(tmp_path / "out" / "average.pt")[1]["hash"] == two["average"]["hash"] == result["hash"]
+    assert json.loads((tmp_path / "out" / "chain.json").read_text())["legs"][1]["hash"] == two["average"]["hash"]
+
+
+def test_a_chain_says_when_a_leg_starts_elsewhere_than_its_recipe_named(tmp_path):
+    from learn_hil.train.chain import train_chain
+
+    _write_legs(tmp_path, leg2_hash="0badcafe")  # the recipe's own warm start need not exist: the chain's is used
+    result = train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30)
+    assert result["legs"][1]["same_as_recipe"] is False and result["legs"][1]["recipe_start_hash"] == "0badcafe"
+
+
+def test_the_committed_from_scratch_chain_names_the_committed_legs():
+    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE
+    from learn_hil.train.chain import load_chain
+
+    legs = load_chain(DEFAULT_POLICY_FILE.parent / "scratchchain_train.yaml")
+    assert legs[0].init_checkpoint is None  # from nothing
+    for before, leg in zip(legs, legs[1:], strict=False):
+        # each later leg's recipe names the committed average of the leg before it
+        assert leg.init_checkpoint is not None and before.dagger.average_from is not None
+        assert leg.init_checkpoint_hash in str(leg.init_checkpoint)
+
+
+@pytest.mark.parametrize("chain, leg1, match", [
+    ("chain: [leg1.yaml]\nseed: 3\n", None, "seed: a chain recipe holds only `chain:`"),
+    ("chain: []\n", None, "chain: expected a non-empty list"),
+    ("chain: [nope.yaml]\n", None, "leg 1 nope.yaml not found"),
+    ("chain: [leg1.yaml, leg1.yaml]\n", "seed: 3\ndagger: {iterations: 2}\n", "dagger.average_from: leg 1 of"),
+])
+def test_bad_chain_recipes_exit_2_naming_the_file_and_key(tmp_path, capsys, chain, leg1, match):
+    from learn_hil.cli import main
+
+    (tmp_path / "chain.yaml").write_text(chain)
+    (tmp_path / "leg1.yaml").write_text(leg1 or TINY_DAGGER.format(seed=3))
+    with pytest.raises(SystemExit) as exc:
+        main(["train", str(tmp_path / "chain.yaml"), "--out", str(tmp_path / "out")])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert match in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_chain_takes_no_seed_override_and_shows_each_leg(tmp_path, capsys):
+    from learn_hil.cli import main
+
+    _write_legs(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["train", str(tmp_path / "chain.yaml"), "--seed", "5"])
+    assert exc.value.code == 2 and "--seed" in capsys.readouterr().err
+    main(["train", str(tmp_path / "chain.yaml"), "--show-config"])
+    shown = capsys.readouterr().out
+    assert "# leg 1: " in shown and "# leg 2: " in shown and "seed: 4" in shown
