@@ -93,3 +93,19 @@ def test_a_chain_takes_no_seed_override_and_shows_each_leg(tmp_path, capsys):
     main(["train", str(tmp_path / "chain.yaml"), "--show-config"])
     shown = capsys.readouterr().out
     assert "# leg 1: " in shown and "# leg 2: " in shown and "seed: 4" in shown
+
+
+def test_cli_trains_a_chain_and_reports_each_leg(tmp_path, capsys, monkeypatch):
+    import functools
+
+    import learn_hil.train.chain as chain
+    from learn_hil.cli import main
+
+    _write_legs(tmp_path, leg2_hash="0badcafe")
+    monkeypatch.setattr(chain, "train_chain", functools.partial(chain.train_chain, max_steps=30))  # short flights
+    main(["train", str(tmp_path / "chain.yaml"), "--out", str(tmp_path / "out"), "--no-eval", "--workers", "1"])
+    out = capsys.readouterr().out
+    legs = json.loads((tmp_path / "out" / "chain.json").read_text())["legs"]
+    assert f"leg 1 leg1.yaml: from scratch -> {legs[0]['hash']}" in out
+    assert f"leg 2 leg2.yaml: from {legs[0]['hash']} (its recipe names 0badcafe) -> {legs[1]['hash']}" in out
+    assert f"(hash {legs[1]['hash']})" in out

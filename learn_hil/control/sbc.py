@@ -25,9 +25,9 @@ opposite normals) it is solved again with its neighbor rows dropped, obstacles, 
 ceiling and box kept hard (`relaxed_count`); only when even that has no solution does it fall back
 to its last safe acceleration (`fallback_count`). `infeasible_count` counts both. With
 `SBCConfig.soft_fallback` (training) that last case gets the least-violating acceleration instead: the
-smallest uniform slack on the obstacle, wall, floor and ceiling rows that makes the QP feasible (found by
-bisection; neighbor rows dropped, box kept), i.e. the hardest push away the box allows, a function of the
-state and not of the drone's history.
+smallest uniform slack on the obstacle, wall, floor and ceiling rows that makes the QP feasible (neighbor
+rows dropped, box kept; the one-row bound first, bisection when it is not enough), i.e. the hardest push away
+the box allows, a function of the state and not of the drone's history.
 
 Deadlock resolution (`deadlock.py`, off by default: `SBCConfig.deadlock_resolution`): a blocked drone's a_des gets a consistent
 right-hand bias before the QP (see `SBCConfig.deadlock_*`).

@@ -63,7 +63,7 @@ class SBCController:
     After each `act`, `filter.last_feasible` (W*N,) says which drones had a feasible QP and
     `filter.blocked` which got the deadlock bias; `infeasible_count` totals the infeasible
     drone-steps, `filter.relaxed_count` / `filter.fallback_count` split them (neighbor rows
-    dropped / last safe acceleration).
+    dropped / last safe acceleration, or the least-violating one with `SBCConfig.soft_fallback`).
     """
 
     name = "sbc"
