@@ -47,8 +47,14 @@ def test_every_committed_training_config_loads_and_its_warm_start_is_committed(c
     is a committed file whose hash is the pinned init_checkpoint_hash (replacing default.pt breaks the
     recipes that start from it, which this names)."""
     from learn_hil.policy.checkpoint import load_checkpoint
+    from learn_hil.train.chain import load_chain, read_chain
     from learn_hil.train.config import load_config, resolve_init_checkpoint
 
+    legs = read_chain(config)
+    if legs is not None:  # a chain recipe: its legs are committed recipes, each checked here by itself
+        assert all(leg.is_file() and leg.parent == config.parent for leg in legs), f"{config.name}: {legs}"
+        load_chain(config)
+        return
     cfg = load_config(config)
     if cfg.init_checkpoint is None:
         return
