@@ -6,6 +6,10 @@
 # least-violating acceleration instead (the smallest uniform slack on the obstacle and wall rows; the hardest push
 # away the box allows). One leg from 57348104, seed 54:
 #   learn-hil train learn_hil/policies/softfb_train.yaml --out /work/train_softfb
+# Result (2026-12-19, fourteenth session; 92.6 min on one core next to another run, on a machine about 4x slower than
+# the thirteenth session's): average.pt (iterations 7-13, hash a8c61ddb, not kept). 50 held-out Swap Goal trials:
+# sweep seeds 0 / 1 / 2: 0.878 / 0.875 / 0.882, mean 0.878 (57348104: 0.905 / 0.922 / 0.890), more quad-quad and obstacle contacts
+# (seed 0: 8.75 % / 9 % of the quads, against 57348104's 4.5 % / 7.5 %). Worse: not shipped.
 base: default_train.yaml  # this recipe, with the keys below changed
 seed: 54
 init_checkpoint: default.pt
