@@ -44,8 +44,8 @@ def test_without_relaxation_the_last_safe_acceleration_is_used():
     np.testing.assert_allclose(a[0], [0.1, -0.1, 0.0])
 
 
-def test_obstacle_vs_obstacle_infeasible_still_falls_back():
-    cfg = SBCConfig()
+def two_obstacles(cfg: SBCConfig):
+    """`squeeze` with the neighbor row swapped for a second obstacle: a_x <= -0.5 against a_x >= 1.5."""
     a_des, g, b, h, active = squeeze(cfg)
     k = cfg.neighbor_k
     g[0, 0] = 0.0
@@ -53,6 +53,12 @@ def test_obstacle_vs_obstacle_infeasible_still_falls_back():
     g[0, k + 1] = [-1.0, 0.0, 0.0]
     b[0, k + 1] = -1.5
     active[0, k + 1] = True
+    return a_des, g, b, h, active
+
+
+def test_obstacle_vs_obstacle_infeasible_still_falls_back():
+    cfg = SBCConfig()
+    a_des, g, b, h, active = two_obstacles(cfg)
     flt = SafetyFilter(1, cfg)
     flt.filter(a_des, g, b, h, active)
     assert flt.fallback_count == 1 and flt.relaxed_count == 0
@@ -109,13 +115,7 @@ def test_soft_fallback_meets_the_rows_with_the_smallest_slack():
 def test_soft_fallback_between_two_obstacles_splits_the_slack_by_bisection():
     # a_x <= -0.5 and a_x >= 1.5: each row alone fits in the box (no one-row bound), together they need t = 1
     cfg = SBCConfig(soft_fallback=True)
-    a_des, g, b, h, active = squeeze(cfg)
-    k = cfg.neighbor_k
-    g[0, 0] = 0.0
-    active[0, 0] = False
-    g[0, k + 1] = [-1.0, 0.0, 0.0]
-    b[0, k + 1] = -1.5
-    active[0, k + 1] = True
+    a_des, g, b, h, active = two_obstacles(cfg)
     for solver in ("active-set", "osqp-batch"):
         flt = SafetyFilter(1, cfg, solver=solver)
         a = flt.filter(a_des, g, b, h, active)[0]

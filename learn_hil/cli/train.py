@@ -21,6 +21,22 @@ def _fmt(record: dict) -> str:
     return " ".join(parts)
 
 
+def _iterations(cfg) -> int:
+    """The progress bar's length for one recipe: its DAgger and PPO iterations."""
+    return cfg.dagger.iterations + (cfg.ppo.iterations if cfg.ppo.enabled else 0)
+
+
+def _show(bar, event: str, record: dict, label: str = "") -> None:
+    """One `train` progress event on the bar: a rollout's speed, or an iteration's line (`label` names a chain's leg)."""
+    if event == "batch":
+        bar.set_postfix_str(f"{label}rollout {record['kind']} {record['drone_steps_per_s']:.0f} drone-steps/s")
+        return
+    bar.update(1)
+    bar.set_postfix_str(f"{label}{record['stage']} {_fmt(record)}")
+    bar.write(f"[{label}{record['stage']} {record['iteration']:3d}] {_fmt(record)} "
+              f"t={record.get('elapsed_total_s', 0):.0f}s")
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     @app.command("train")
     def train_cmd(config: Path = typer.Argument(..., help="training config YAML (see learn_hil/policies/default_train.yaml)"),
@@ -52,17 +68,10 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         if show_config:
             print(cfg.to_yaml(), end="")
             return
-        total = cfg.dagger.iterations + (cfg.ppo.iterations if cfg.ppo.enabled else 0)
-        bar = tqdm(total=total, desc="train", unit="it", disable=json, dynamic_ncols=True)
+        bar = tqdm(total=_iterations(cfg), desc="train", unit="it", disable=json, dynamic_ncols=True)
 
         def progress(event: str, record: dict) -> None:
-            if event == "batch":
-                bar.set_postfix_str(f"rollout {record['kind']} {record['drone_steps_per_s']:.0f} drone-steps/s")
-                return
-            bar.update(1)
-            bar.set_postfix_str(f"{record['stage']} {_fmt(record)}")
-            bar.write(f"[{record['stage']} {record['iteration']:3d}] {_fmt(record)} "
-                      f"t={record.get('elapsed_total_s', 0):.0f}s")
+            _show(bar, event, record)
 
         summary = train(cfg, out, device=device, progress=progress, evaluate=not no_eval,
                         workers=default_workers() if workers is None else workers)
@@ -95,16 +104,10 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                 print(f"# leg {k}: {cfg.source_path}")
                 print(cfg.to_yaml(), end="")
             return
-        total = sum(c.dagger.iterations + (c.ppo.iterations if c.ppo.enabled else 0) for c in legs)
-        bar = tqdm(total=total, desc="chain", unit="it", disable=json, dynamic_ncols=True)
+        bar = tqdm(total=sum(map(_iterations, legs)), desc="chain", unit="it", disable=json, dynamic_ncols=True)
 
         def progress(leg: int, event: str, record: dict) -> None:
-            if event == "batch":
-                bar.set_postfix_str(f"leg {leg} rollout {record['kind']} {record['drone_steps_per_s']:.0f} drone-steps/s")
-                return
-            bar.update(1)
-            bar.write(f"[leg {leg} {record['stage']} {record['iteration']:3d}] {_fmt(record)} "
-                      f"t={record.get('elapsed_total_s', 0):.0f}s")
+            _show(bar, event, record, f"leg {leg} ")
 
         result = train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
                              workers=default_workers() if workers is None else workers)
