@@ -179,3 +179,50 @@ def test_fly_controller_override_is_recorded_as_flown_and_checked(tmp_path, caps
             main(argv)
         assert exc.value.code == 2
     assert "expected learn, sbc or tracking" in capsys.readouterr().err
+
+
+SLOW_MOTION_MISSION = """\
+schema_version: 1
+name: slowmo
+fleet:
+  - {id: 1, start: [-0.8, 0.0, 0.0], goal: [0.8, 0.0, 1.0]}
+takeoff: {height_m: 1.0, duration_s: 1.0}
+trajectory: {speed_mps: 0.8, hover_before_s: 0.3, hover_after_s: 0.5}
+world: {room_size_m: [4.0, 4.0, 3.0]}
+policy: {controller: tracking}
+"""
+
+
+def test_phases_are_timed_on_the_drones_clocks_in_slow_motion(tmp_path, capsys):
+    """A virtual fleet at 0.4x real time (what a busy machine amounts to, made even): the ground waits
+    for the drones' clocks, so the drone is at its goal when the land command goes out, the recording's
+    timeline holds the mission's own phase lengths, and the slow clocks are reported."""
+    from learn_hil.analysis import analyze_recording
+    from learn_hil.mission import load_mission
+    from learn_hil.telemetry import read_recording
+    from learn_hil.trajectory import plan_mission
+
+    path = tmp_path / "slowmo.yaml"
+    path.write_text(SLOW_MOTION_MISSION)
+    mission = load_mission(path)
+    traj_s = float(plan_mission(mission)[1].total_duration_s)
+    ready = []
+    summary = run_mission(mission, backend="virtual", out_dir=tmp_path, progress=False, base_port=19670,
+                          cache_dir=tmp_path / "toc", sim_speed=0.4, on_ready=lambda *_: ready.append(time.monotonic()))
+    wall_s = time.monotonic() - ready[0]
+    assert summary.outcome == "completed", summary.reason
+    onboard_s = 1.0 + 0.3 + traj_s + 0.5 + mission.safety.land_duration_s  # the phases by the drone's clock
+    assert wall_s > 0.9 * onboard_s / 0.4, (wall_s, onboard_s)
+    rec = read_recording(summary.log_path)
+    t = {e.text.split(":")[0]: e.t_s for e in rec.events}
+    held_s = t["landing all drones"] - t["trajectories started"]
+    assert held_s == pytest.approx(traj_s + 0.5, abs=0.25), (held_s, traj_s)
+    assert any("clocks run at 0.4" in e.text for e in rec.events), [e.text for e in rec.events]
+    a = analyze_recording(rec)
+    assert a["per_drone"]["1"]["arrived"] and a["per_drone"]["1"]["final_error_m"] < 0.1, a["per_drone"]
+    assert summary.drones[0].status == "landed" and summary.drones[0].landing_error_xy_m < 0.1
+
+
+def test_sim_speed_outside_its_range_exits_2(tmp_path, capsys):
+    code, cap = _fly_cli(["fly", str(MISSIONS / "hover.yaml"), "--backend", "virtual", "--sim-speed", "3"], capsys)
+    assert code == 2 and "sim speed 3" in cap.err and "[0.05, 1]" in cap.err

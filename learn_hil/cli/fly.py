@@ -48,6 +48,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                                               "policy.controller"),
         policy: Path | None = typer.Option(None, "--policy", help="policy checkpoint to fly (implies "
                                            "--controller learn; default: the mission's, else the shipped one)"),
+        sim_speed: float = typer.Option(1.0, "--sim-speed", help="virtual fleet only: simulated seconds per "
+                                        "wall second, in [0.05, 1] (below 1: slow motion for a busy machine)"),
     ) -> None:
         """Fly a mission on real Crazyflies or the virtual fleet; record logs/<utc>_<mission>.mcap."""
         from learn_hil.cli._common import print_json, print_table
@@ -59,8 +61,13 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             raise FleetError(f"--backend {backend!r} is unknown; expected one of {', '.join(BACKENDS)}")
         if viewer not in ("web", "spawn", "none"):
             raise FleetError(f"--viewer {viewer!r} is unknown; expected web, spawn or none")
+        if sim_speed != 1.0:
+            from learn_hil.vcf.fleet import check_speed
+
+            check_speed(sim_speed)
         mission = _with_controller(_load(mission_path), controller, policy)
-        summary = run_mission(mission, backend=backend, out_dir=out, viewer=viewer, progress=not json_out)
+        summary = run_mission(mission, backend=backend, out_dir=out, viewer=viewer, progress=not json_out,
+                              sim_speed=sim_speed)
         if json_out:
             print_json(summary.to_dict())
         else:

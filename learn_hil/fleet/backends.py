@@ -72,9 +72,12 @@ def fleet_process_default() -> bool:
 
 @contextlib.contextmanager
 def open_backend(mission, backend: str, *, faults=None, base_port: int | None = None,
-                 fleet_process: bool | None = None) -> Iterator[FleetTarget]:
-    """Context manager yielding the URIs to fly (starting and stopping the virtual fleet)."""
+                 fleet_process: bool | None = None, sim_speed: float = 1.0) -> Iterator[FleetTarget]:
+    """Context manager yielding the URIs to fly (starting and stopping the virtual fleet).
+    sim_speed: the virtual fleet's simulated seconds per wall second (radio: 1 only)."""
     if backend == "radio":
+        if sim_speed != 1.0:
+            raise FleetError(f"--sim-speed {sim_speed:g} is for the virtual fleet: real drones fly in real time")
         yield FleetTarget("radio", [d.uri for d in mission.fleet])
         return
     if fleet_process is None:
@@ -89,6 +92,11 @@ def open_backend(mission, backend: str, *, faults=None, base_port: int | None = 
     kwargs = {}
     if faults is not None:
         kwargs["faults"] = faults
+    if sim_speed != 1.0:
+        from learn_hil.vcf.fleet import check_speed
+
+        check_speed(sim_speed)
+        kwargs["speed"] = sim_speed
     if base_port is None and os.environ.get("LEARN_HIL_VCF_BASE_PORT"):
         base_port = int(os.environ["LEARN_HIL_VCF_BASE_PORT"])
     if base_port is not None:

@@ -6,6 +6,12 @@ start every trajectory back to back -> monitor (link, geofence, tracking error, 
 time) -> hold at the goals -> land all (at their goals) -> disconnect. Everything that can be
 checked without moving a drone (backend, plan, packing, log budget, policy hash) is checked
 before the first link opens; the recording is closed on every exit path.
+
+The phases (take-off, hover, trajectory, hold, landing) are timed on the drones' clocks, the
+clocks their trajectories run on, as the recording's timeline maps them (`_Flight.timeline_s`).
+A real fleet's clocks run in real time. A virtual fleet's run slower when the machine cannot
+keep up, or when asked (`sim_speed`); then the ground waits for them (at most `MAX_SLOWDOWN`
+times each phase in wall time), so it never lands a drone that is still on its way.
 """
 
 from __future__ import annotations
@@ -39,6 +45,8 @@ from learn_hil.fleet.summary import LANDED_Z_M, FlightSummary, drone_summaries
 from learn_hil.fleet.upload import pack_trajectory, upload_trajectory
 
 LOOP_PERIOD_S = 0.05
+MAX_SLOWDOWN = 5.0  # a phase waits at most this many times its length for the drones' clocks
+SLOW_CLOCK_WARN = 0.9  # drones' clocks slower than this fraction of real time are reported
 
 
 class _Flight:
@@ -65,10 +73,20 @@ class _Flight:
         self.min_battery = {s.link.drone_id: float("inf") for s in states}
         self.rows = {s.link.drone_id: 0 for s in states}
         self._warned_track: set[int] = set()
+        self._last_event_t = float("-inf")
+        self._warned_slow = False
 
     # -- events and data -------------------------------------------------------------------
+    def timeline_s(self) -> float:
+        """Now on the recording's timeline: by the drones' clocks (the newest among the active
+        drones) once samples arrive, else the host clock. Never ahead of the host clock."""
+        wall = self.clock()
+        by_drone = [t for t in (s.timeline_s(self.clock.t0) for s in self.active()) if t is not None]
+        return min(wall, max(by_drone)) if by_drone else wall
+
     def event(self, level: str, text: str, drone_id: int | None = None) -> None:
-        t = self.clock()
+        t = max(self.timeline_s(), self._last_event_t)
+        self._last_event_t = t
         self.events.append({"t_s": round(t, 3), "level": level, "text": text, "drone_id": drone_id})
         self.recorder.add_event(t, level, text, drone_id)
         if level in ("warning", "error"):
@@ -161,7 +179,7 @@ class _Flight:
     def monitor(self) -> None:
         """One pass of every check; may start landing (abort)."""
         now_mono = time.monotonic()
-        t = self.clock()
+        t = self.timeline_s()
         self.flush_samples()
         safety = self.mission.safety
         for s in self.active():
@@ -203,38 +221,52 @@ class _Flight:
                     self.event("error", f"collision between {a} and {b} ({d:.3f} m)")
             elif pair is not None:
                 self._in_contact.clear()
-        if t > safety.max_flight_time_s and self.airborne:
+        if self.clock() > safety.max_flight_time_s and self.airborne:
             self.guard.request_abort(f"flight time above safety.max_flight_time_s = {safety.max_flight_time_s} s")
         self.progress.update(t, self.states)
 
     def wait(self, duration_s: float, *, stop_on_abort: bool = True) -> bool:
-        """Monitor for `duration_s`; False as soon as an abort is requested (if stop_on_abort)."""
-        end = time.monotonic() + duration_s
-        while time.monotonic() < end:
+        """Monitor until the drones' clocks have run `duration_s` (at most MAX_SLOWDOWN times
+        that in wall time); False as soon as an abort is requested (if stop_on_abort)."""
+        wall0, t0 = time.monotonic(), self.timeline_s()
+        wall_end = wall0 + MAX_SLOWDOWN * duration_s + 1.0
+        while self.timeline_s() - t0 < duration_s:
             self.monitor()
             if stop_on_abort and self.guard.abort.is_set():
                 return False
             if not self.active():
                 return False
+            if time.monotonic() > wall_end:
+                self.event("warning", f"the drones' clocks ran {self.timeline_s() - t0:.1f} s in "
+                                      f"{time.monotonic() - wall0:.1f} s: going on without waiting for them")
+                return True
             time.sleep(LOOP_PERIOD_S)
+        self._check_clock_rate(self.timeline_s() - t0, time.monotonic() - wall0)
         return True
+
+    def _check_clock_rate(self, ran_s: float, wall_s: float) -> None:
+        if self._warned_slow or wall_s < 1.0 or ran_s >= SLOW_CLOCK_WARN * wall_s:
+            return
+        self._warned_slow = True
+        self.event("warning", f"the drones' clocks run at {ran_s / wall_s:.2f}x real time: the phases "
+                              "wait for them (a virtual fleet on a busy machine; --sim-speed slows it evenly)")
 
     def land_and_wait(self, reason: str) -> None:
         self.land_all(reason)
         land_s = self.mission.safety.land_duration_s
-        deadline = time.monotonic() + land_s + sf.EMERGENCY_GRACE_S
-        t_min = time.monotonic() + land_s + 0.3
+        t0, wall0 = self.timeline_s(), time.monotonic()
+        limit_s = land_s + sf.EMERGENCY_GRACE_S
         while True:
             self.monitor()
-            now = time.monotonic()
+            ran_s = self.timeline_s() - t0
             down = all(np.isfinite(s.pos_m).all() and s.pos_m[2] < LANDED_Z_M for s in self.active())
-            if (down and now >= t_min) or not self.active():
+            if (down and ran_s >= land_s + 0.3) or not self.active():
                 break
             if self.guard.emergency.is_set():
                 self.emergency_stop_all("second interrupt from the operator")
                 return
-            if now > deadline:
-                self.emergency_stop_all(f"not down {land_s + sf.EMERGENCY_GRACE_S:.1f} s after the land command")
+            if ran_s > limit_s or time.monotonic() - wall0 > MAX_SLOWDOWN * limit_s:
+                self.emergency_stop_all(f"not down {limit_s:.1f} s after the land command")
                 return
             time.sleep(LOOP_PERIOD_S)
         self.command_all(lambda s: s.link.cf.high_level_commander.stop())
@@ -273,7 +305,7 @@ class _Flight:
                 s.phase = "trajectory"
                 s.link.cf.high_level_commander.start_trajectory(1, time_scale=1.0, relative_position=False)
 
-            self.t_traj0 = self.clock()
+            self.t_traj0 = self.timeline_s()
             self.command_all(start)
             self.event("info", "trajectories started")
             total = max(float(tr.total_duration_s) for tr in self.trajectories.values())
@@ -312,14 +344,16 @@ def prepare(mission, backend: str) -> tuple[str, dict, dict, tuple[str | None, s
 
 def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs", viewer: str = "none",
                 progress: bool = True, faults=None, cache_dir: str | Path | None = DEFAULT_TOC_CACHE,
-                base_port: int | None = None, on_ready=None, fleet_process: bool | None = None) -> FlightSummary:
+                base_port: int | None = None, on_ready=None, fleet_process: bool | None = None,
+                sim_speed: float = 1.0) -> FlightSummary:
     """Fly `mission` and return its summary (the recording is in `summary.log_path`).
 
     Raises a LearnHilError (nothing has moved) when the mission cannot be flown: bad backend,
     plan that does not fit, a drone that does not connect or fails pre-flight.
     `on_ready(flight, target)` is called once every drone is ready to take off (tests inject
     faults through `target.fleet`). `fleet_process`: virtual fleet in a child process (default,
-    see `learn_hil.fleet.backends`) or in this one (False).
+    see `learn_hil.fleet.backends`) or in this one (False). `sim_speed`: the virtual fleet's
+    simulated seconds per wall second (below 1: slow motion, see the module docstring).
     """
     resolved, trajectories, packed, (exp_hash, hash_why) = prepare(mission, backend)
     show = Progress(progress)
@@ -329,7 +363,8 @@ def run_mission(mission, *, backend: str = "auto", out_dir: str | Path = "logs",
     flight: _Flight | None = None
     outcome, reason = "failed", ""
     safety = mission.safety
-    with open_backend(mission, resolved, faults=faults, base_port=base_port, fleet_process=fleet_process) as target:
+    with open_backend(mission, resolved, faults=faults, base_port=base_port, fleet_process=fleet_process,
+                      sim_speed=sim_speed) as target:
         path = log_path(out_dir, mission)
         recorder = None
 

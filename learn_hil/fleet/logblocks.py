@@ -216,6 +216,11 @@ class SampleAssembler:
         self._last_raw = ts_ms
         return ts_ms + self._wraps * (1 << 24)
 
+    @property
+    def newest_ms(self) -> int:
+        """The newest onboard timestamp seen (unwrapped ms; -1 before the first packet)."""
+        return self._newest
+
     def add(self, block_name: str, onboard_ms: int, values: dict[str, float]) -> None:
         with self._lock:
             self.packets[block_name] = self.packets.get(block_name, 0) + 1

@@ -30,6 +30,7 @@ class DroneState:
     battery_v: float = float("nan")
     last_sample_s: float = 0.0  # time.monotonic of the newest log sample
     clock_offset_s: float = float("inf")  # min over samples of (host monotonic - onboard s)
+    newest_onboard_ms: int = -1  # the newest onboard timestamp (unwrapped), -1 before the first
     history: collections.deque = field(default_factory=lambda: collections.deque(maxlen=200))
     track_err_m: float = float("nan")
     max_track_err_m: float = 0.0
@@ -70,6 +71,7 @@ class DroneState:
         self.assembler.add(logconf.name, timestamp_ms, data)
         with self._lock:
             self.last_sample_s = now
+            self.newest_onboard_ms = self.assembler.newest_ms
             self.clock_offset_s = min(self.clock_offset_s, now - timestamp_ms / 1000.0)
             latest = self.assembler.latest
             if any(k in data for k in self._pos_keys) and all(k in latest for k in self._pos_keys):
@@ -77,6 +79,16 @@ class DroneState:
                 self.history.append((now, self.pos_m))
             if "pm.vbat" in data:
                 self.battery_v = float(data["pm.vbat"])
+
+    def timeline_s(self, t0: float) -> float | None:
+        """Now on the recording's timeline (seconds since host monotonic `t0`) by this drone's
+        clock: its newest sample's onboard time mapped as the recording maps samples, plus the
+        host time since that sample arrived. None before the first sample."""
+        with self._lock:
+            if self.newest_onboard_ms < 0 or not np.isfinite(self.clock_offset_s):
+                return None
+            since_s = time.monotonic() - self.last_sample_s
+            return self.newest_onboard_ms / 1000.0 + self.clock_offset_s - t0 + since_s
 
     def recent_positions(self, window_s: float) -> np.ndarray:
         """Positions received in the last `window_s` seconds, `(n, 3)`."""

@@ -27,6 +27,11 @@ log = logging.getLogger(__name__)
 CONTROLLERS = ("auto", "learn", "sbc", "tracking")
 
 
+def check_speed(speed: float) -> None:
+    if not (isinstance(speed, (int, float)) and 0.05 <= speed <= 1.0):
+        raise FleetError(f"sim speed {speed!r}: expected a number in [0.05, 1] (simulated seconds per wall second)")
+
+
 class VirtualFleet:
     """One virtual Crazyflie per mission drone, in mission fleet order, on base_port + i.
 
@@ -34,13 +39,15 @@ class VirtualFleet:
     C-core LEARN policy when a trained policy exists, else the SBC), "learn", "sbc" or "tracking".
     tof / collisions: simulate the ToF deck and contacts (off only to make protocol tests cheaper;
     the floor needs collisions). faults: {drone index: {"fault": name, **kw}} applied at start
-    (see inject). start=False builds everything without starting the threads (then call
-    `loop.step()`).
+    (see inject). speed: simulated seconds per wall second, in (0, 1] (below 1: slow motion, for
+    a machine too busy for real time). start=False builds everything without starting the
+    threads (then call `loop.step()`).
     """
 
     def __init__(self, mission: Mission, *, base_port: int = 19850, host: str = "127.0.0.1",
                  controller: str = "auto", faults: dict[int, dict] | None = None, seed: int = 0,
-                 tof: bool = True, collisions: bool = True, start: bool = True):
+                 tof: bool = True, collisions: bool = True, speed: float = 1.0, start: bool = True):
+        check_speed(speed)
         if controller not in CONTROLLERS:
             raise FleetError(f"controller={controller!r}: expected one of {', '.join(CONTROLLERS)}")
         if not mission.fleet:
@@ -59,7 +66,7 @@ class VirtualFleet:
                                     seed=seed * 1000 + i) for i, d in enumerate(mission.fleet)]
         self.ports = [base_port + i for i in range(n)]
         self.server = CrtpServer(self.drones, self.ports, host)
-        self.loop = OnboardLoop(self.drones, self.world, self.flight)
+        self.loop = OnboardLoop(self.drones, self.world, self.flight, speed=speed)
         for i, spec in (faults or {}).items():
             spec = dict(spec)
             self.inject(i, spec.pop("fault"), **spec)

@@ -5,7 +5,8 @@ setpoint becomes its goal; the flight controller (C-core policy or SBC/tracking)
 goal into rotor thrusts; the world advances; the log snapshot of each
 drone is written from exactly what was consumed and produced, and due log blocks are packed.
 Deadline misses are counted; after falling > 0.25 s behind the loop re-anchors to the wall
-clock (counted as a slip) instead of racing.
+clock (counted as a slip) instead of racing. `speed` < 1 runs the world in slow motion (a step
+every dt_s / speed of wall time), evenly, for machines that cannot keep up in real time.
 """
 
 from __future__ import annotations
@@ -54,9 +55,10 @@ class LoopStats:
 
 
 class OnboardLoop:
-    def __init__(self, drones: list[VirtualDrone], world, flight, *, dt_s: float = 0.01):
+    def __init__(self, drones: list[VirtualDrone], world, flight, *, dt_s: float = 0.01, speed: float = 1.0):
         self.drones, self.world, self.flight = drones, world, flight
         self.dt_s = dt_s
+        self.period_s = dt_s / speed  # wall time per step
         self.stats = LoopStats()
         self.tick = 0
         self.lock = threading.Lock()  # held during a step (for consistent external reads)
@@ -98,7 +100,7 @@ class OnboardLoop:
             st.steps += 1
             st.busy_s += t1 - t0
             st.max_step_s = max(st.max_step_s, t1 - t0)
-            deadline = anchor + (self.tick - anchor_step) * self.dt_s
+            deadline = anchor + (self.tick - anchor_step) * self.period_s
             if t1 > deadline:
                 st.deadline_misses += 1
                 if t1 - deadline > MAX_LAG_S:
