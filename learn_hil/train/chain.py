@@ -1,7 +1,7 @@
 """A chain recipe: training legs run one after another, each warm-started from the previous leg's average.
 
     # scratchchain_train.yaml
-    chain: [scratchmirror_train.yaml, scratchmirrorleg2_train.yaml, scratchmirrorleg3_train.yaml]
+    chain: [scratchmirror_train.yaml, scratchmirrorleg2_train.yaml, scratchsoftleg3_train.yaml]
 
 The legs are ordinary recipes (relative to the chain file). The first leg starts as its recipe says (from scratch,
 or from its init_checkpoint). Every later leg starts from `out/leg<k-1>/average.pt` instead of the init_checkpoint
