@@ -3,6 +3,7 @@ plain tracking controller, ToF off to keep it cheap)."""
 
 from __future__ import annotations
 
+import json
 import os
 import random
 import socket
@@ -341,6 +342,12 @@ def test_fleet_up_cli(tmp_path):
                                    "--duration", "0.5", "--controller", "tracking", "--json"])
     assert res.exit_code == 0, res.output
     assert '"steps"' in res.output
+    # in slow motion the world runs at most half as fast as the wall clock (a busy machine only slows it more)
+    res = CliRunner().invoke(app, ["fleet", "up", mission, "--base-port", str(free_base_port(8)),
+                                   "--duration", "1.0", "--controller", "tracking", "--sim-speed", "0.5", "--json"])
+    assert res.exit_code == 0, res.output
+    status = json.loads(res.output)
+    assert status["speed"] == 0.5 and status["steps"] > 10 and status["sim_s"] < 0.55 * status["wall_s"], status
 
 
 def test_every_request_answered_once_under_log_load(fleet):

@@ -18,6 +18,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         controller: str = typer.Option("auto", "--controller",
                                        help="auto | learn | sbc | tracking"),
         duration_s: float = typer.Option(0.0, "--duration", help="Stop after this many seconds (0: Ctrl-C)."),
+        sim_speed: float = typer.Option(1.0, "--sim-speed", help="simulated seconds per wall second, in [0.05, 1] "
+                                        "(below 1: slow motion for a busy machine)"),
         json_out: bool = typer.Option(False, "--json", help="Print the final status as JSON."),
     ) -> None:
         """Serve one virtual drone per mission drone on udp://HOST:BASE_PORT+i until Ctrl-C."""
@@ -28,7 +30,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         from learn_hil.vcf import VirtualFleet
 
         m = load_mission(mission)
-        with VirtualFleet(m, base_port=base_port, host=host, controller=controller) as vf:
+        with VirtualFleet(m, base_port=base_port, host=host, controller=controller, speed=sim_speed) as vf:
             if not json_out:
                 print_table(["drone", "uri"], [[d.name, u] for d, u in zip(m.fleet, vf.uris, strict=True)])
                 print(f"world {vf.world.name}, controller {vf.controller}; Ctrl-C to stop", flush=True)
