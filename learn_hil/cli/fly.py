@@ -61,10 +61,6 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             raise FleetError(f"--backend {backend!r} is unknown; expected one of {', '.join(BACKENDS)}")
         if viewer not in ("web", "spawn", "none"):
             raise FleetError(f"--viewer {viewer!r} is unknown; expected web, spawn or none")
-        if sim_speed != 1.0:
-            from learn_hil.vcf.fleet import check_speed
-
-            check_speed(sim_speed)
         mission = _with_controller(_load(mission_path), controller, policy)
         summary = run_mission(mission, backend=backend, out_dir=out, viewer=viewer, progress=not json_out,
                               sim_speed=sim_speed)

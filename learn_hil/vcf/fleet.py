@@ -120,7 +120,7 @@ class VirtualFleet:
 
     def status(self) -> dict:
         st = self.loop.stats.as_dict()
-        st.update(controller=self.controller, world=self.world.name, speed=self.loop.dt_s / self.loop.period_s,
+        st.update(controller=self.controller, world=self.world.name, speed=self.loop.speed,
                   server_errors=self.server.errors,
                   log_sent=sum(d.log_sent for d in self.drones),
                   log_dropped=sum(d.log_dropped for d in self.drones))

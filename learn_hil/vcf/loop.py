@@ -58,6 +58,7 @@ class OnboardLoop:
     def __init__(self, drones: list[VirtualDrone], world, flight, *, dt_s: float = 0.01, speed: float = 1.0):
         self.drones, self.world, self.flight = drones, world, flight
         self.dt_s = dt_s
+        self.speed = speed  # simulated seconds per wall second
         self.period_s = dt_s / speed  # wall time per step
         self.stats = LoopStats()
         self.tick = 0
