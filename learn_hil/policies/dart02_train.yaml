@@ -11,9 +11,9 @@
 # 0.034-0.035 m (0.042-0.046 m); comm sweep 0.995 at every rate; but the bilateral swap with --controller learn 0.075
 # (30 trials; 57348104: 0.242). Seed 3 was never used to pick anything: on it the gain of seeds 0-2 is gone. The same
 # recipe with seed 35 (dart02s35_train.yaml) 0.873. Not shipped: no better on Swap Goal, worse head-on.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 34
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   action_noise: 0.02

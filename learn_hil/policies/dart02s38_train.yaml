@@ -4,9 +4,9 @@
 # Result (2026-12-13, tenth session; 29 min on one core next to other runs): average.pt (iterations 7-13, hash
 # b26e2037) on 50 held-out Swap Goal trials, sweep seeds 0-3: 0.880 / 0.905 / 0.892 / 0.973 (mean 0.912; seed 34's
 # c2957358 0.920, 57348104 0.915): the noise's recipe flies like the plain one.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 38
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   action_noise: 0.02

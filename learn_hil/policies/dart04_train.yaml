@@ -8,9 +8,9 @@
 # on 50 held-out Swap Goal trials 0.848 / 0.380 (start 57348104: 0.905 / 0.580; plain legs from it 0.845-0.890). The
 # noise makes a few more contacts in the rollouts (obstacle contacts, mean over iterations: 14.5 % of the drones against
 # 12.0 % in dropcol2s26), and not a better student.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 32
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   action_noise: 0.04

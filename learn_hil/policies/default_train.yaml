@@ -1,18 +1,15 @@
-# The recipe of the shipped policy learn_hil/policies/default.pt (hash 57348104): one leg of the radio-view recipe
-# (rvleg_train.yaml) from 1b468d4a (rvleg2s20_1b468d4a.pt, recipe rvleg2s20_train.yaml) that does not store the
-# samples of a drone in the 0.5 s after its latest collision (dagger.drop_after_collision_s; see default_eval.md):
-#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_dropcol
-# Why: the bounce and spin-kick recovery after a contact is 0.5 % of the student's samples but 14 % of its weighted
-# imitation loss (those samples sit in the contact tier), and a collided drone's success no longer depends on it.
-# Seed 25; the weights of iterations 7-13 are averaged into average.pt -> default.pt. 14 iterations, 34 min on one
-# core next to two other runs. 50 held-out Swap Goal trials: 0.905 / 0.580 (sweep seeds 1 and 2: 0.922 / 0.620,
-# 0.890 / 0.540), hover 0.042-0.046 m (1b468d4a: 0.890 / 0.520, seeds 1 and 2 0.900 / 0.580, 0.870 / 0.460;
-# 0.020-0.023 m). Two further legs from it (dropcol2s26, dropcol2s27): 0.890 / 0.887, no better.
-# The same leg with a 0.25 s / 1.0 s window (dropw025, dropw10): 0.845 / 0.860, so the window's share of the gain
-# cannot be told apart from the seed's.
-base: rvleg_train.yaml  # this recipe, with the keys below changed
-seed: 25
-init_checkpoint: rvleg2s20_1b468d4a.pt
-init_checkpoint_hash: 1b468d4a
-dagger:
-  drop_after_collision_s: 0.5
+# The recipe of the shipped policy learn_hil/policies/default.pt (hash 064b13d5): the fourth leg of the from-scratch
+# mirrored chain (scratchchain_train.yaml: scratchmirror_train.yaml -> scratchmirrorleg2_train.yaml ->
+# scratchsoftleg3_train.yaml -> this file), from its third leg f39b431f (scratchsoftleg3_f39b431f.pt) with the
+# expert's soft fallback and a new seed (named scratchsoftleg4_train.yaml until it shipped, 2026-12-20):
+#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_scratchsoftleg4
+# Seed 55; the weights of iterations 7-13 are averaged into average.pt -> default.pt. 14 iterations, 83 min on one
+# core beside evaluations on the fifteenth session's slow machine (about 21 min expected on the thirteenth's).
+# 50 held-out Swap Goal trials, sweep seeds 0-7: 0.897 / 0.935 / 0.910 / 0.938 / 0.938 / 0.905 / 0.915 / 0.917,
+# mean 0.919 (the previous default 57348104, dropcol_train.yaml: 0.915; paired +0.005, standard error 0.005, level;
+# the SBC 0.977). Straight Line sweep seeds 0 / 1: 0.998 / 0.980 both (57348104: 0.988 / 0.900, 0.993 / 0.940).
+# Hover (hover.yaml, max error over the last 3 s, seeds 0 / 1): 0.015 / 0.016 m (57348104: 0.043 / 0.042 m).
+base: scratchsoftleg3_train.yaml  # this recipe, with the keys below changed
+seed: 55
+init_checkpoint: scratchsoftleg3_f39b431f.pt
+init_checkpoint_hash: f39b431f

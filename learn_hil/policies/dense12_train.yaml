@@ -11,9 +11,9 @@
 # average.pt (iterations 7-13, hash 13db2bc8) on 50 held-out Swap Goal trials, sweep seeds 0-3: 0.873 / 0.915 /
 # 0.870 / 0.925, mean 0.896 (57348104: 0.915). More samples of the same encounters do not help: consecutive control
 # steps of one encounter are nearly the same state, not new ones.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 40
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   dense_tof_m: 0.12

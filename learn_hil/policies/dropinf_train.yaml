@@ -8,9 +8,9 @@
 # Result (2026-12-14, 23 min on one core next to dropinfs42): average.pt (hash cd4a5d30), 50 held-out Swap Goal
 # trials, sweep seeds 0-3: 0.820 / 0.848 / 0.825 / 0.902, mean 0.849 (57348104: 0.915); obstacle contacts 13-15 %
 # of the quads on seeds 0-2 (57348104 on seed 0: 7.5 %). Worse: those labels are where it learns to push off.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 41
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   drop_infeasible: true

@@ -1,9 +1,9 @@
-# Experiment: the shipped recipe (default_train.yaml, same warm start 1b468d4a and seed 25) with a 1.0 s collision
+# Experiment: the shipped recipe (dropcol_train.yaml, same warm start 1b468d4a and seed 25) with a 1.0 s collision
 # window instead of 0.5 s (dagger.drop_after_collision_s), to see how the window's length matters:
 #   learn-hil train learn_hil/policies/dropw10_train.yaml --out /work/train_dropw10
 # Result (2026-12-13, eighth session, 27 min on one core, two runs sharing the 2 cores): average.pt (iterations 7-13,
 # hash 491d0a9a) on 50 held-out Swap Goal trials 0.860 / 0.440 (quad-quad 0.095, obstacle 0.090); the 0.5 s window of the same seed
 # and start: 0.905 / 0.580. Not monotone in the window: the three runs differ as much as seeds do; not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 dagger:
   drop_after_collision_s: 1.0

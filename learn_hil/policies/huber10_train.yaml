@@ -7,9 +7,9 @@
 # hash aebde870). 50 held-out Swap Goal trials, sweep seeds 0-3: 0.897 / 0.887 / 0.900 / 0.902, mean 0.897
 # (57348104: 0.905 / 0.922 / 0.890 / 0.943, mean 0.915); quad-quad 4.5-6.5 %, obstacle 7-10 % of the quads, the same
 # kinds of failure as before. Not better: not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 52
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   loss: huber-clip

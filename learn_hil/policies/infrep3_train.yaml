@@ -6,9 +6,9 @@
 # Result (2026-12-14, 25 min on one core next to the other): average.pt (hash 1c837ad1), 50 held-out Swap Goal
 # trials, sweep seeds 0-3: 0.930 / 0.890 / 0.882 / 0.953, mean 0.914 (57348104: 0.915); overall
 # 0.740 / 0.560 / 0.540 / 0.800, mean 0.660 (0.610): level on quad success.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 43
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   infeasible_repeat: 3

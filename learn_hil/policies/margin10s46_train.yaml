@@ -6,9 +6,9 @@
 # sweep seed 0: 0.795 / 0.300, seed 1: 0.802 / 0.400; incomplete 0.10 / 0.06, quad-quad 0.140 / 0.133, obstacle 0.142 / 0.150
 # (57348104: 0.905 / 0.580 and 0.922 / 0.620, obstacle contacts 0.075 on seed 0). Worse on every count: stopped after
 # two sweep seeds, not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 46
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 expert:
   obstacle_margin_m: 0.10

@@ -8,9 +8,9 @@
 # (0.0022-0.0028 against 0.0045-0.0050: easier labels). 50 held-out Swap Goal trials, sweep seeds 0-3:
 # 0.907 / 0.905 / 0.905 / 0.943, mean 0.915; overall 0.600 / 0.660 / 0.580 / 0.740, mean 0.645
 # (57348104: mean 0.915, overall 0.610). Level on quad success: not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 50
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 expert:
   obstacle_margin_m: 0.07

@@ -7,9 +7,9 @@
 # Result (2026-12-14, 19 min on one core next to the evaluations): average.pt (hash 9622496e), 50 held-out Swap Goal
 # trials, sweep seeds 0-3: 0.915 / 0.907 / 0.870 / 0.915, mean 0.902 (57348104: 0.915); its weighted loss is lower
 # (0.0030 against 0.0045-0.0050, older states are easier to fit) but it flies no better. Not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 47
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   max_samples: 1800000

@@ -11,9 +11,9 @@
 # lower the contacts (quad-quad 3.3-7.0 %, obstacle 3.3-8.3 % of the quads). The shipped policy itself made
 # mirror-symmetric at test time (the mean of its thrusts and the permuted thrusts of the mirrored observation,
 # flown through a throwaway wrapper of LearnController, not kept; sweep seed 0): 0.895 against 0.905. Not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 53
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 dagger:
   mirror: true

@@ -1,5 +1,5 @@
 # Experiment: how far does one hour on this 2-core machine get FROM SCRATCH with today's recipe? The shipped recipe
-# (default_train.yaml: the radio-view expert of class-K gain 1.0 that keeps 8 cm from obstacles, the 0.5 s collision
+# (dropcol_train.yaml: the radio-view expert of class-K gain 1.0 that keeps 8 cm from obstacles, the 0.5 s collision
 # window) with no warm start: iteration 0 flown by the expert alone, then the expert's share decays to 5 %, the
 # learning rate 3e-3 -> 1e-4 over 26 iterations of 6 epochs, the last 8 averaged; seed 30:
 #   learn-hil train learn_hil/policies/scratch1h_train.yaml --out /work/train_scratch1h
@@ -12,7 +12,7 @@
 # hash d8b03f97): Straight Line 0.993 / 0.940, Swap Goal 0.775 / 0.180 (sweep seed 1: 0.835 / 0.440), hover
 # 0.022-0.026 m. So in about half an hour from scratch: Straight Line above every goal, Swap Goal about the 0.80
 # goal (0.775-0.835 over two runs and two sweep seeds), short of the shipped 0.905.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 30
 init_checkpoint: null
 init_checkpoint_hash: null

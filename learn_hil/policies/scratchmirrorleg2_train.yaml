@@ -9,7 +9,7 @@
 # nothing) a mean of 0.887; the shipped 57348104: 0.915.
 # Rebuilt from this recipe (--workers 2, 18.9 min): the same hash at every iteration and average.pt 1d734f6b, bit for
 # bit, so the mirror's coin flips are reproducible.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 31
 init_checkpoint: scratchmirror_56689625.pt
 init_checkpoint_hash: '56689625'

@@ -7,7 +7,7 @@
 # Goal trials, sweep seeds 0-3: 0.902 / 0.880 / 0.875 / 0.930, mean 0.897; seeds 4-7: 0.943 / 0.900 / 0.885 / 0.882,
 # mean 0.903; all eight 0.900 (57348104: 0.915 on both halves). Level with leg 2 (0.898): the mirrored chain levels
 # off about 0.015 below the shipped policy.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 33
 init_checkpoint: scratchmirrorleg2_1d734f6b.pt
 init_checkpoint_hash: 1d734f6b

@@ -10,9 +10,9 @@
 # the thirteenth session's): average.pt (iterations 7-13, hash a8c61ddb, not kept). 50 held-out Swap Goal trials:
 # sweep seeds 0 / 1 / 2: 0.878 / 0.875 / 0.882, mean 0.878 (57348104: 0.905 / 0.922 / 0.890), more quad-quad and obstacle contacts
 # (seed 0: 8.75 % / 9 % of the quads, against 57348104's 4.5 % / 7.5 %). Worse: not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 54
-init_checkpoint: default.pt
+init_checkpoint: dropcol_57348104.pt
 init_checkpoint_hash: '57348104'
 expert:
   soft_fallback: true

@@ -1,5 +1,5 @@
-# Experiment: the shipped recipe (default_train.yaml) at width H = 64, from the shipped policy widened without changing
-# what it computes (widen64_477ffb22.pt = `learn-hil policy widen learn_hil/policies/default.pt --hidden 64 --seed 0`,
+# Experiment: the shipped recipe (dropcol_train.yaml) at width H = 64, from the shipped policy widened without changing
+# what it computes (widen64_477ffb22.pt = `learn-hil policy widen learn_hil/policies/dropcol_57348104.pt --hidden 64 --seed 0`,
 # hash 477ffb22, from 57348104; see learn_hil/policy/widen.py), seed 28: does more room let the student fit the
 # expert better than the H = 32 legs, which have levelled off near 0.89-0.91 on Swap Goal?
 #   learn-hil train learn_hil/policies/widen64s28_train.yaml --out /work/train_w64s28
@@ -10,7 +10,7 @@
 # iteration's fresh states before the fit (unweighted) is no lower (0.0016-0.0018 against 0.0014-0.0016): more room fits
 # the data, not the states the student meets next. And H = 64 costs 116,094 instructions a step on the
 # Cortex-M4 (0.7-1.4 ms inside the 1 ms stabilizer tick it runs in). Not shipped.
-base: default_train.yaml  # this recipe, with the keys below changed
+base: dropcol_train.yaml  # this recipe, with the keys below changed
 seed: 28
 hidden: 64
 init_checkpoint: widen64_477ffb22.pt
