@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -14,8 +16,6 @@ TINY = {"seed": 3, "dagger": {"iterations": 2, "worlds": 2, "drones": 4, "sample
 
 
 def test_shipped_recipe_loads():
-    from pathlib import Path
-
     cfg = load_config(Path(__file__).resolve().parents[1] / "learn_hil" / "policies" / "default_train.yaml")
     assert cfg.dagger.iterations >= 2 and cfg.hidden == 32
 
@@ -113,14 +113,19 @@ def test_cli_bad_config_exits_2(tmp_path, capsys):
     assert "ppo.bogus" in err and str(path) in err and len(err.strip().splitlines()) == 1
 
 
-def _perturbed_shipped_actor():
-    """The shipped policy with every weight moved by 0.3 x its tensor's mean magnitude (seeded noise): a
-    student that flies badly and collides, whose imitation loss an anchor can pull back down."""
+# A trained policy these tests start from: the previous default 57348104, pinned by name so that shipping a new
+# default.pt does not change what they measure (how far an anchor pulls a perturbed student back depends on it).
+TRAINED_POLICY = Path(__file__).resolve().parents[1] / "learn_hil" / "policies" / "dropcol_57348104.pt"
+
+
+def _perturbed_trained_actor():
+    """A trained policy (TRAINED_POLICY) with every weight moved by 0.3 x its tensor's mean magnitude (seeded
+    noise): a student that flies badly and collides, whose imitation loss an anchor can pull back down."""
     import torch
 
-    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, load_checkpoint
+    from learn_hil.policy.checkpoint import load_checkpoint
 
-    actor, _ = load_checkpoint(DEFAULT_POLICY_FILE)
+    actor, _ = load_checkpoint(TRAINED_POLICY)
     gen = torch.Generator().manual_seed(0)
     with torch.no_grad():
         for p in actor.parameters():
@@ -184,12 +189,12 @@ def test_ppo_runs_and_updates():
 @pytest.mark.parametrize("replay", [0, 400])
 def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(replay):
     """critic_warmup: the actor is unchanged while the critic learns; bc_weight: PPO on the student's
-    own states pulls a perturbed shipped actor back toward the training expert's thrusts (on held-out
+    own states pulls a perturbed trained actor back toward the training expert's thrusts (on held-out
     expert states), further than the same PPO run without the anchor; with a replay (bc_replay_samples)
     as well as on the current rollout alone."""
     import torch
 
-    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, load_checkpoint
+    from learn_hil.policy.checkpoint import load_checkpoint
     from learn_hil.train.config import expert_config
     from learn_hil.train.dagger import imitation_loss
     from learn_hil.train.ppo import run_ppo
@@ -201,8 +206,8 @@ def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(repla
                                     "epochs": 4, "minibatch": 32, "lr": 1e-3, "sbc_stage_after": 0,
                                     "bc_weight": 50.0, "critic_warmup": 1, "bc_replay_samples": replay}}, "ppo")
     rng = np.random.default_rng(5)
-    shipped, _ = load_checkpoint(DEFAULT_POLICY_FILE)
-    held = collect_dagger(shipped, sample_batch(rng, 1, 3, cfg.scenarios, cfg.randomization), beta=1.0, rng=rng,
+    trained, _ = load_checkpoint(TRAINED_POLICY)
+    held = collect_dagger(trained, sample_batch(rng, 1, 3, cfg.scenarios, cfg.randomization), beta=1.0, rng=rng,
                           sample_every=2, settle_s=0.0, mix_segment_steps=50, max_steps=120,
                           expert_config=expert_config(cfg))
     obs, tgt = torch.from_numpy(held.obs), torch.from_numpy(held.target)
@@ -211,7 +216,7 @@ def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(repla
         with torch.no_grad():
             return float(imitation_loss(actor(obs)[0], tgt))
 
-    actor = _perturbed_shipped_actor()
+    actor = _perturbed_trained_actor()
     loss0 = held_loss(actor)
     start = [p.detach().clone() for p in actor.parameters()]
     after_warmup = []
@@ -226,7 +231,7 @@ def test_ppo_critic_warmup_freezes_actor_and_anchor_pulls_it_to_the_expert(repla
     assert all(r["bc_loss"] > 0 and not r["critic_warmup"] for r in hist[1:])
     assert (0 < hist[-1]["bc_replay"] <= replay + 40 * 3) if replay else hist[-1]["bc_replay"] == 0
     anchored = held_loss(actor)
-    plain = _perturbed_shipped_actor()
+    plain = _perturbed_trained_actor()
     run_ppo(config_from_dict({**cfg.to_dict(), "ppo": {**cfg.to_dict()["ppo"], "bc_weight": 0.0}}, "ppo"), plain)
     assert anchored < 0.5 * loss0 and anchored < 0.8 * held_loss(plain)
 
@@ -573,7 +578,7 @@ def test_samples_right_after_a_collision_can_be_dropped():
     torch.set_num_threads(1)
     cfg = config_from_dict({"expert": {"tof_view_only": True}, "scenarios": {"weights": {"swap-goal": 1.0}},
                             "dagger": {"drop_after_collision_s": 0.5}}, "drop")
-    actor = _perturbed_shipped_actor()
+    actor = _perturbed_trained_actor()
     runs = []
     for drop_s in (0.0, cfg.dagger.drop_after_collision_s):
         rng = np.random.default_rng(0)
@@ -593,7 +598,7 @@ def test_samples_right_after_a_collision_can_be_dropped():
     d = {**cfg.to_dict()["dagger"], "iterations": 1, "worlds": 2, "drones": 8, "batches_per_iteration": 1,
          "beta0": 0.0, "sample_every": 3, "settle_s": 0.0, "mix_segment_steps": 50, "epochs": 1}
     records = []
-    run_dagger(config_from_dict({**cfg.to_dict(), "seed": 0, "dagger": d}, "drop"), _perturbed_shipped_actor(),
+    run_dagger(config_from_dict({**cfg.to_dict(), "seed": 0, "dagger": d}, "drop"), _perturbed_trained_actor(),
                max_steps=400, warm=True, on_iteration=records.append)
     assert records[0]["samples_new"] == len(dropped.obs)
     with pytest.raises(TrainConfigError, match="drop_after_collision_s"):
