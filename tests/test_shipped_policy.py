@@ -45,21 +45,14 @@ def test_the_shipped_checkpoint_was_trained_by_default_train_yaml():
     """default_train.yaml is the exact recipe of default.pt: every key the checkpoint recorded at training time
     has the recipe's resolved value (keys added to the config since then are absent from older records), with
     the same seed and the same warm start by hash."""
-    from learn_hil.train.config import load_config
+    from learn_hil.train.config import _merged, load_config
 
     _, _, meta, _ = _shipped()
     recipe = load_config(ROOT / "learn_hil" / "policies" / "default_train.yaml")
     recorded, resolved = dict(meta["config"]), recipe.to_dict()
-    recorded.pop("init_checkpoint"), resolved.pop("init_checkpoint")  # paths; the hash below pins the file
-
-    def differences(rec, res, prefix=""):
-        for key, value in rec.items():
-            if isinstance(value, dict) and isinstance(res.get(key), dict):
-                yield from differences(value, res[key], f"{prefix}{key}.")
-            elif res.get(key) != value:
-                yield f"{prefix}{key}: recorded {value!r}, recipe {res.get(key)!r}"
-
-    assert list(differences(recorded, resolved)) == []
+    for config in (recorded, resolved):
+        config.pop("init_checkpoint")  # paths; the hash below pins the file
+    assert _merged(resolved, recorded) == resolved  # the recorded values laid over the recipe change nothing
     assert meta["seed"] == recipe.seed and meta["init_hash"] == recipe.init_checkpoint_hash
 
 
