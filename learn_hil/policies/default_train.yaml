@@ -1,15 +1,19 @@
-# The recipe of the shipped policy learn_hil/policies/default.pt (hash 064b13d5): the fourth leg of the from-scratch
+# The recipe of the shipped policy learn_hil/policies/default.pt (hash 80809408): the fifth leg of the from-scratch
 # mirrored chain (scratchchain_train.yaml: scratchmirror_train.yaml -> scratchmirrorleg2_train.yaml ->
-# scratchsoftleg3_train.yaml -> this file), from its third leg f39b431f (scratchsoftleg3_f39b431f.pt) with the
-# expert's soft fallback and a new seed (named scratchsoftleg4_train.yaml until it shipped, 2026-12-20):
-#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_scratchsoftleg4
-# Seed 55; the weights of iterations 7-13 are averaged into average.pt -> default.pt. 14 iterations, 83 min on one
-# core beside evaluations on the fifteenth session's slow machine (about 21 min expected on the thirteenth's).
-# 50 held-out Swap Goal trials, sweep seeds 0-7: 0.897 / 0.935 / 0.910 / 0.938 / 0.938 / 0.905 / 0.915 / 0.917,
-# mean 0.919 (the previous default 57348104, dropcol_train.yaml: 0.915; paired +0.005, standard error 0.005, level;
-# the SBC 0.977). Straight Line sweep seeds 0 / 1: 0.998 / 0.980 both (57348104: 0.988 / 0.900, 0.993 / 0.940).
-# Hover (hover.yaml, max error over the last 3 s, seeds 0 / 1): 0.015 / 0.016 m (57348104: 0.043 / 0.042 m).
-base: scratchsoftleg3_train.yaml  # this recipe, with the keys below changed
-seed: 55
-init_checkpoint: scratchsoftleg3_f39b431f.pt
-init_checkpoint_hash: f39b431f
+# scratchsoftleg3_train.yaml -> scratchsoftleg4_train.yaml -> this file), the fourth leg's recipe once more from its
+# average 064b13d5 (scratchsoftleg4_064b13d5.pt) with a new seed (named scratchsoftleg5_train.yaml until it shipped,
+# 2026-12-20, seventeenth session):
+#   learn-hil train learn_hil/policies/default_train.yaml --out /work/train_default
+# Seed 56; the weights of iterations 7-13 are averaged into average.pt -> default.pt. 14 iterations, 94 min on one
+# core beside evaluations and a CI run on the sixteenth session's slow machine (about 21 min expected on the
+# thirteenth's).
+# 50 held-out Swap Goal trials, sweep seeds 0-7: 0.922 / 0.902 / 0.935 / 0.965 / 0.973 / 0.938 / 0.927 / 0.917,
+# mean 0.935 (064b13d5: 0.919, paired +0.016, standard error 0.008); unused sweep seeds 8-15: 0.932 / 0.940 / 0.955 /
+# 0.930 / 0.905 / 0.907 / 0.890 / 0.945, mean 0.926. The SBC on seeds 0-15: 0.971, so 0.041 from it (paired,
+# standard error 0.006; 0.042 on seeds 0-7, 0.041 on 8-15). Straight Line sweep seeds 0 / 1: 1.000 / 1.000 both.
+# Hover (hover.yaml, max error over the last 3 s, seeds 0 / 1): 0.015 / 0.015 m. Comm sweep 50-5 Hz: 1.000 / 1.000
+# at every rate. Gap test: 1.00 at every gap, 0.6 to 0.2 m.
+base: scratchsoftleg4_train.yaml  # this recipe, with the keys below changed
+seed: 56
+init_checkpoint: scratchsoftleg4_064b13d5.pt
+init_checkpoint_hash: 064b13d5
