@@ -9,7 +9,8 @@
 # thirteenth's).
 # 50 held-out Swap Goal trials, sweep seeds 0-7: 0.922 / 0.902 / 0.935 / 0.965 / 0.973 / 0.938 / 0.927 / 0.917,
 # mean 0.935 (064b13d5: 0.919, paired +0.016, standard error 0.008); unused sweep seeds 8-15: 0.932 / 0.940 / 0.955 /
-# 0.930 / 0.905 / 0.907 / 0.890 / 0.945, mean 0.926. The SBC on seeds 0-15: 0.971, so 0.041 from it (paired,
+# 0.930 / 0.905 / 0.907 / 0.890 / 0.945, mean 0.926 (064b13d5: 0.920, paired +0.006, standard error 0.007, level
+# there). The SBC on seeds 0-15: 0.971, so 0.041 from it (paired,
 # standard error 0.006; 0.042 on seeds 0-7, 0.041 on 8-15). Straight Line sweep seeds 0 / 1: 1.000 / 1.000 both.
 # Hover (hover.yaml, max error over the last 3 s, seeds 0 / 1): 0.015 / 0.015 m. Comm sweep 50-5 Hz: 1.000 / 1.000
 # at every rate. Gap test: 1.00 at every gap, 0.6 to 0.2 m.
