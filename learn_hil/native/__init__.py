@@ -1,5 +1,5 @@
 """Host-compiled numeric kernels, one C file per idea (dynamics.c, tof.c, collisions.c,
-neighbors.c, radio.c, trajectory.c; common.h): built once per machine, loaded with ctypes.
+neighbors.c, radio.c, trajectory.c, active_set.c; common.h): built once per machine, loaded with ctypes.
 
 `kernels()` compiles the C files of `learn_hil/native/` with the host compiler into one library
 
@@ -53,6 +53,7 @@ _SIGNATURES = {
     "radioDeliver": (_I64, [_I32, _I32, _P, _D, _P, _P, _P, _D, _P, _P, _P, _P, _P]),
     "trajEvaluate": (None, [_I32, _I32, _I32, _P, _I64, _I64, _P, _P, _P, _P, _D, _P, _P]),
     "simCollide": (_I32, [_I32, _I32, _I32] + [_P] * 24),
+    "qpActiveSet": (_I32, [_I32, _I32, _P, _P, _P, _P, _D, _D, _I32, _P, _P, _P]),
     "nbrObservation": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _P, _D, _D, _P, _I32, _P, _P]),
 }
 _LIB: ctypes.CDLL | None = None

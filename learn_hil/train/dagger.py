@@ -39,6 +39,9 @@ from learn_hil.train.config import TrainConfig
 from learn_hil.train.rollout import encounter_mask, fly_rollouts, nearest_ranges, plan_rollout, sample_batch
 
 SATURATION = 1.0 - 1e-6
+# torch threads of the fitting loop: at batch 2048 two threads fit 1.6x faster than one on a 2-core machine (the
+# rollout workers are idle meanwhile). A fixed count, not the machine's, so a recipe's weights do not depend on it.
+FIT_THREADS = 2
 
 
 # Rotor error -> its collective, roll, pitch and yaw modes (orthonormal: the sign patterns of the
@@ -179,6 +182,18 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
     minibatch sample is replaced by its left-right mirror image with probability 1/2 (`learn_hil.train.mirror`)."""
     import torch
 
+    threads = torch.get_num_threads()
+    torch.set_num_threads(FIT_THREADS)
+    try:
+        return _fit(torch, actor, obs, target, epochs=epochs, batch_size=batch_size, lr=lr, weight_decay=weight_decay,
+                    loss_kind=loss_kind, rng=rng, device=device, optimizer=optimizer, weight=weight,
+                    tilt_weight=tilt_weight, huber_delta=huber_delta, mirror=mirror, on_epoch=on_epoch)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _fit(torch, actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind, rng, device, optimizer, weight,
+         tilt_weight, huber_delta, mirror, on_epoch):
     from learn_hil.train.mirror import TorchMirror
 
     actor.train()
