@@ -113,6 +113,17 @@ def test_cli_bad_config_exits_2(tmp_path, capsys):
     assert "ppo.bogus" in err and str(path) in err and len(err.strip().splitlines()) == 1
 
 
+def test_cli_fit_threads_below_one_exits_2(tmp_path, capsys):
+    from learn_hil.cli import main
+
+    recipe = Path(__file__).resolve().parents[1] / "learn_hil" / "policies" / "default_train.yaml"
+    with pytest.raises(SystemExit) as exc:
+        main(["train", str(recipe), "--fit-threads", "0", "--out", str(tmp_path / "out")])
+    assert exc.value.code == 2
+    assert "--fit-threads" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
 # A trained policy these tests start from: the previous default 57348104, pinned by name so that shipping a new
 # default.pt does not change what they measure (how far an anchor pulls a perturbed student back depends on it).
 TRAINED_POLICY = Path(__file__).resolve().parents[1] / "learn_hil" / "policies" / "dropcol_57348104.pt"
@@ -748,6 +759,23 @@ def test_drop_infeasible_leaves_out_the_labels_of_an_infeasible_expert_qp():
         config_from_dict({"dagger": {"infeasible_repeat": 0}}, "bad")
     with pytest.raises(TrainConfigError, match="dagger.infeasible_repeat.*drop_infeasible"):
         config_from_dict({"dagger": {"infeasible_repeat": 3, "drop_infeasible": True}}, "bad")
+
+
+def test_fit_bench_runs_the_same_fit_on_one_thread_and_on_fit_threads():
+    """`learn-hil bench fit`: both runs start from the same weights and see the same minibatches, so their losses
+    agree but for the threads' rounding, and the fit restores the caller's torch thread count."""
+    import torch
+
+    from learn_hil.train.bench import run_fit_bench
+    from learn_hil.train.dagger import FIT_THREADS
+
+    before = torch.get_num_threads()
+    out = run_fit_bench(steps=3)
+    assert torch.get_num_threads() == before
+    assert out["fit_threads"] == FIT_THREADS >= 2
+    assert out["one_thread_loss"] > 0
+    assert out["fit_threads_loss"] == pytest.approx(out["one_thread_loss"], rel=1e-4)
+    assert out["one_thread_ms_per_step"] > 0 and out["fit_threads_ms_per_step"] > 0
 
 
 def test_rollout_bench_flies_the_same_samples_both_ways():

@@ -46,6 +46,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                   no_eval: bool = typer.Option(False, "--no-eval", help="skip held-out evaluation"),
                   workers: int | None = typer.Option(None, help="processes flying each iteration's rollout batches "
                                                                  "(default: cores; the same samples for any count)"),
+                  fit_threads: int | None = typer.Option(None, help="torch threads of the fitting step (default 2; "
+                                                         "the weights depend on the count: use 1 beside other work)"),
                   json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
                   show_config: bool = typer.Option(False, "--show-config",
                                                    help="print the resolved recipe (base: chain merged) and exit")) -> None:
@@ -60,9 +62,11 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             raise TrainConfigError(f"--device: expected cpu or cuda, got {device!r}")
         if workers is not None and workers < 1:
             raise TrainConfigError(f"--workers: expected a count >= 1, got {workers}")
+        if fit_threads is not None and fit_threads < 1:
+            raise TrainConfigError(f"--fit-threads: expected a count >= 1, got {fit_threads}")
         if read_chain(config) is not None:
-            _train_chain(config, out, device=device, seed=seed, no_eval=no_eval, workers=workers, json=json,
-                         show_config=show_config)
+            _train_chain(config, out, device=device, seed=seed, no_eval=no_eval, workers=workers,
+                         fit_threads=fit_threads, json=json, show_config=show_config)
             return
         cfg = with_seed(load_config(config), seed)
         if show_config:
@@ -74,7 +78,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             _show(bar, event, record)
 
         summary = train(cfg, out, device=device, progress=progress, evaluate=not no_eval,
-                        workers=default_workers() if workers is None else workers)
+                        workers=default_workers() if workers is None else workers, fit_threads=fit_threads)
         bar.close()
         if json:
             print_json({"out": str(out), "best": summary["best"], "train_s": summary["train_s"],
@@ -88,7 +92,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                       f"(hash {avg['hash']}, score {avg.get('eval_score')})")
 
     def _train_chain(config: Path, out: Path, *, device: str | None, seed: int | None, no_eval: bool,
-                     workers: int | None, json: bool, show_config: bool) -> None:
+                     workers: int | None, fit_threads: int | None, json: bool, show_config: bool) -> None:
         """`learn-hil train CHAIN`: every leg of a chain recipe (`learn_hil/train/chain.py`)."""
         from tqdm import tqdm
 
@@ -110,7 +114,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             _show(bar, event, record, f"leg {leg} ")
 
         result = train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
-                             workers=default_workers() if workers is None else workers)
+                             workers=default_workers() if workers is None else workers, fit_threads=fit_threads)
         bar.close()
         if json:
             print_json(result)
@@ -121,6 +125,24 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             print(f"leg {leg['leg']} {Path(leg['recipe']).name}: from {leg['start']}{same} -> {leg['hash']} "
                   f"in {leg['minutes']:.1f} min")
         print(f"done in {result['minutes']:.1f} min -> {result.get('average')} (hash {result.get('hash')})")
+
+    @bench.command("fit")
+    def bench_fit(steps: int = typer.Option(40, help="minibatches of the shipped recipe's batch size"),
+                  json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
+        """The DAgger fitting step: one torch thread vs dagger.FIT_THREADS (same weights and minibatches)."""
+        from learn_hil.cli._common import print_table
+        from learn_hil.train.bench import run_fit_bench
+
+        if steps < 1:
+            raise typer.BadParameter("--steps must be >= 1")
+        out = run_fit_bench(steps=steps)
+        if json:
+            print_json(out)
+            return
+        print_table(["steps", "batch", "threads", "one thread ms/step", "ms/step", "x one thread", "loss 1 thread",
+                     "loss"],
+                    [[out["steps"], out["batch_size"], out["fit_threads"], out["one_thread_ms_per_step"],
+                      out["fit_threads_ms_per_step"], out["speedup"], out["one_thread_loss"], out["fit_threads_loss"]]])
 
     @bench.command("rollouts")
     def bench_rollouts(batches: int = typer.Option(2, help="rollout batches (16 worlds x 8 drones each)"),

@@ -19,7 +19,7 @@ and its neighbor the rest, so each drone solves its own 3-variable QP.
 - Walls, floor, ceiling: half-spaces with the same h (no curvature term), D = D_s / 2.
 
 QP: minimise |a - a_des|^2 s.t. those rows and the box |a_k| <= alpha_max, solved exactly by a
-vectorised dual active-set method (`active_set.py`, the default) or by OSQP (`qp.py`, the reference).
+dual active-set method in C (`active_set.py`, the default) or by OSQP (`qp.py`, the reference).
 When a drone's QP is infeasible (in practice: a neighbor row against an obstacle row with nearly
 opposite normals) it is solved again with its neighbor rows dropped, obstacles, walls, floor,
 ceiling and box kept hard (`relaxed_count`); only when even that has no solution does it fall back
@@ -295,7 +295,7 @@ def all_rows(
 class SafetyFilter:
     """The SBC QP for B drones with the last-safe fallback and infeasibility counters.
 
-    solver "active-set" (default: exact, vectorised over all drones, `active_set.py`), "osqp-batch"
+    solver "active-set" (default: exact, in C, `active_set.py`), "osqp-batch"
     (one block-diagonal OSQP problem) or "osqp" (one OSQP object per drone); `screen` lets drones
     whose box-clipped a_des already meets every row skip OSQP (that point is the QP's exact optimum)."""
 

@@ -1,4 +1,5 @@
-"""`learn-hil bench rollouts`: one DAgger iteration's rollout batches flown one after another vs in parallel processes.
+"""`learn-hil bench rollouts`: one DAgger iteration's rollout batches flown one after another vs in parallel processes;
+`learn-hil bench fit`: the fitting step on one torch thread vs on `dagger.FIT_THREADS`.
 
 The batches are the shipped recipe's (its scenario mix, randomisation and expert), flown by the shipped policy at
 beta 0.05; both ways fly the same drawn jobs, and the bench checks they give the same samples.
@@ -47,3 +48,39 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
     return {"batches": batches, "workers": workers, "drone_steps": drone_steps,
             "samples": sum(len(g.obs) for g in one), "sequential_s": seq_s, "parallel_s": par_s,
             "speedup": seq_s / par_s, "same_samples": same}
+
+
+def run_fit_bench(*, steps: int = 40, seed: int = 0) -> dict:
+    """`learn-hil bench fit`: the shipped recipe's fitting step (its batch, loss, weights and mirror) on the shipped
+    policy, `steps` minibatches of fresh rollout samples, with one torch thread (the baseline) and with `FIT_THREADS`.
+    Both start from the same weights and optimizer state and see the same minibatches."""
+    import copy
+
+    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
+    from learn_hil.train.config import load_config
+    from learn_hil.train.dagger import FIT_THREADS, fit, rollout_kwargs, sample_weights
+    from learn_hil.train.rollout import fly_rollouts, plan_rollout, sample_batch
+
+    cfg = load_config(DEFAULT_POLICY_FILE.with_name("default_train.yaml"))
+    d = cfg.dagger
+    actor, _ = load_checkpoint(default_checkpoint_path())
+    rng = np.random.default_rng(seed)
+    plan_kw, kw = rollout_kwargs(cfg)
+    job = plan_rollout(sample_batch(rng, d.worlds, d.drones, cfg.scenarios, cfg.randomization), beta=0.05, rng=rng,
+                       max_steps=400, **plan_kw)
+    got = next(iter(fly_rollouts(actor, [job], None, **kw)))
+    pick = rng.integers(0, len(got.obs), size=steps * d.batch_size)
+    obs, target = got.obs[pick], got.target[pick]
+    weight = sample_weights(obs, d)
+    out = {"steps": steps, "batch_size": d.batch_size, "fit_threads": FIT_THREADS}
+    args = dict(epochs=1, batch_size=d.batch_size, lr=d.lr, weight_decay=d.weight_decay, loss_kind=d.loss,
+                weight=weight, tilt_weight=d.tilt_weight, huber_delta=d.huber_delta, mirror=d.mirror)
+    fit(copy.deepcopy(actor), obs[:2 * d.batch_size], target[:2 * d.batch_size], rng=np.random.default_rng(seed),
+        **{**args, "weight": None if weight is None else weight[:2 * d.batch_size]})  # warm-up, untimed
+    for name, threads in (("one_thread", 1), ("fit_threads", FIT_THREADS)):
+        t0 = time.perf_counter()
+        losses, _ = fit(copy.deepcopy(actor), obs, target, rng=np.random.default_rng(seed), threads=threads, **args)
+        out[f"{name}_ms_per_step"] = (time.perf_counter() - t0) / steps * 1e3
+        out[f"{name}_loss"] = losses[0]
+    out["speedup"] = out["one_thread_ms_per_step"] / out["fit_threads_ms_per_step"]
+    return out

@@ -64,7 +64,7 @@ def load_chain(path: str | Path) -> list[TrainConfig]:
 
 def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = None,
                 progress: Callable[[int, str, dict], None] | None = None, evaluate: bool = True,
-                workers: int = 1, max_steps: int | None = None) -> dict:
+                workers: int = 1, max_steps: int | None = None, fit_threads: int | None = None) -> dict:
     """Train every leg of the chain recipe at `path` into out/leg<k>/; returns (and writes to out/chain.json)
     the chain's summary. progress(leg, event, record) wraps `train`'s progress with the leg number."""
     from learn_hil.train.trainer import train
@@ -83,7 +83,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
         t_leg = time.perf_counter()
         leg_progress = None if progress is None else (lambda event, record, k=k: progress(k, event, record))
         summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
-                        workers=workers, max_steps=max_steps)
+                        workers=workers, max_steps=max_steps, fit_threads=fit_threads)
         average = summary.get("average")
         if previous is not None:
             start = previous["hash"]

@@ -176,20 +176,22 @@ class Dataset:
 def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: int, lr: float,
         weight_decay: float, loss_kind: str, rng: np.random.Generator, device: str = "cpu",
         optimizer=None, weight: np.ndarray | None = None, tilt_weight: float = 1.0, huber_delta: float = 0.1,
-        mirror: bool = False, on_epoch: Callable[[int], None] | None = None) -> tuple[list[float], object]:
+        mirror: bool = False, on_epoch: Callable[[int], None] | None = None,
+        threads: int = FIT_THREADS) -> tuple[list[float], object]:
     """Train `actor` on (obs (M, 62), target (M, 4)), optional per-sample loss `weight` (M,);
     `on_epoch(epoch)` is called after each epoch; returns (mean loss per epoch, optimizer). `mirror`: each
-    minibatch sample is replaced by its left-right mirror image with probability 1/2 (`learn_hil.train.mirror`)."""
+    minibatch sample is replaced by its left-right mirror image with probability 1/2 (`learn_hil.train.mirror`).
+    `threads`: torch threads of the loop (`FIT_THREADS`; the caller's count is restored after)."""
     import torch
 
-    threads = torch.get_num_threads()
-    torch.set_num_threads(FIT_THREADS)
+    caller_threads = torch.get_num_threads()
+    torch.set_num_threads(threads)
     try:
         return _fit(torch, actor, obs, target, epochs=epochs, batch_size=batch_size, lr=lr, weight_decay=weight_decay,
                     loss_kind=loss_kind, rng=rng, device=device, optimizer=optimizer, weight=weight,
                     tilt_weight=tilt_weight, huber_delta=huber_delta, mirror=mirror, on_epoch=on_epoch)
     finally:
-        torch.set_num_threads(threads)
+        torch.set_num_threads(caller_threads)
 
 
 def _fit(torch, actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind, rng, device, optimizer, weight,
@@ -258,12 +260,14 @@ def rollout_kwargs(cfg: TrainConfig) -> tuple[dict, dict]:
 
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
                on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None,
-               warm: bool = False, on_epoch: Callable[[int, int], None] | None = None, pool=None) -> dict:
+               warm: bool = False, on_epoch: Callable[[int, int], None] | None = None, pool=None,
+               fit_threads: int = FIT_THREADS) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
     curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
     of each rollout (tests). `warm`: the actor is a warm start whose normalisation stays frozen; from
     scratch it follows the data until iteration `dagger.average_from` (when set), then stays. `pool`
     (`rollout.rollout_pool`): the iteration's rollout batches fly there in parallel, with the same samples.
+    `fit_threads`: torch threads of the fitting step.
     Returns a summary (with the aggregate `dataset`)."""
     from learn_hil.policy.normalization import RunningNormalizer
     d = cfg.dagger
@@ -307,7 +311,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         losses, optimizer = fit(actor, obs, tgt, epochs=d.epochs, batch_size=d.batch_size, lr=lr,
                                 weight_decay=d.weight_decay, loss_kind=d.loss, rng=rng, device=device,
                                 optimizer=optimizer, weight=weight, tilt_weight=d.tilt_weight,
-                                huber_delta=d.huber_delta, mirror=d.mirror,
+                                huber_delta=d.huber_delta, mirror=d.mirror, threads=fit_threads,
                                 on_epoch=None if on_epoch is None else (lambda e, it=it: on_epoch(it, e)))
         fit_s = time.perf_counter() - t_fit
         roll_s = sum(s["wall_s"] for s in roll_stats)

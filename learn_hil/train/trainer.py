@@ -60,16 +60,17 @@ def flat_eval(result: dict) -> dict:
 
 def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
           progress: Callable[[str, dict], None] | None = None, max_steps: int | None = None,
-          evaluate: bool = True, workers: int = 1) -> dict:
+          evaluate: bool = True, workers: int = 1, fit_threads: int | None = None) -> dict:
     """Run the configured stages; returns the summary dict (also written to out/summary.json).
     `workers` > 1: each DAgger iteration's rollout batches fly in that many processes at once (same samples).
+    `fit_threads`: torch threads of the fitting step (default `dagger.FIT_THREADS`; the weights depend on it).
 
     progress(event, record) is called with event "batch" (a rollout finished) and "iteration".
     """
     import torch
 
     from learn_hil.policy.checkpoint import fresh_actor, save_checkpoint
-    from learn_hil.train.dagger import run_dagger
+    from learn_hil.train.dagger import FIT_THREADS, run_dagger
     from learn_hil.train.evaluate import evaluate_policy, hover_error, score
     from learn_hil.train.rollout import rollout_pool
 
@@ -146,12 +147,13 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
                                   **init_meta})
             actor.to(device)
 
-    summary: dict = {"config": cfg.to_dict()}
+    summary: dict = {"config": cfg.to_dict(), "fit_threads": fit_threads or FIT_THREADS}
     pool = rollout_pool(min(workers, cfg.dagger.batches_per_iteration))
     try:
         stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
                             max_steps=max_steps, warm=cfg.init_checkpoint is not None,
-                            on_epoch=on_epoch if cfg.dagger.average_epochs else None, pool=pool)
+                            on_epoch=on_epoch if cfg.dagger.average_epochs else None, pool=pool,
+                            fit_threads=summary["fit_threads"])
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
