@@ -67,7 +67,9 @@ def _iter_results(specs: list[dict], workers: int, ray_address: str | None):
         return
     import multiprocessing as mp
 
-    with mp.get_context("spawn").Pool(min(workers, len(specs))) as pool:
+    from learn_hil.workers import exit_with_parent
+
+    with mp.get_context("spawn").Pool(min(workers, len(specs)), initializer=exit_with_parent) as pool:
         yield from pool.imap_unordered(run_trial, specs)
 
 

@@ -324,10 +324,13 @@ def _fly_in_worker(state: dict, job: RolloutJob, fly_kwargs: dict) -> DaggerData
 
 
 def rollout_pool(workers: int):
-    """A process pool of `workers` for `fly_rollouts` (spawned: no forked torch state), or None for <= 1."""
+    """A process pool of `workers` for `fly_rollouts` (spawned: no forked torch state; the workers end with
+    this process, `learn_hil.workers`), or None for <= 1."""
     if workers <= 1:
         return None
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
-    return ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+    from learn_hil.workers import exit_with_parent
+
+    return ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=exit_with_parent)
