@@ -14,6 +14,10 @@
 # standard error 0.006; 0.042 on seeds 0-7, 0.041 on 8-15). Straight Line sweep seeds 0 / 1: 1.000 / 1.000 both.
 # Hover (hover.yaml, max error over the last 3 s, seeds 0 / 1): 0.015 / 0.015 m. Comm sweep 50-5 Hz: 1.000 / 1.000
 # at every rate. Gap test: 1.00 at every gap, 0.6 to 0.2 m.
+# Rebuilt with the current code (the C QP, the fit on two threads) on the nineteenth session's machine: 27.9 min
+# with --workers 2, average 3ea4d7f4, Swap Goal 0.919 on sweep seeds 0-7 and 0.919 on 8-15 (paired with 80809408
+# -0.011, standard error 0.004, over the 16): another draw of this recipe, at 064b13d5's level (default_eval.md).
+# The weights are bit for bit the same on one machine with one code, not across CPUs.
 base: scratchsoftleg4_train.yaml  # this recipe, with the keys below changed
 seed: 56
 init_checkpoint: scratchsoftleg4_064b13d5.pt

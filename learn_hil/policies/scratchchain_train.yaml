@@ -8,6 +8,8 @@
 # Time (thirteenth session's 2-core machine, --workers 2): 25.8 + 18.4 min for the first two legs measured; the third
 # (19.1 min without the soft fallback, which costs about 10 % more rollout time) and the fourth and fifth about 21 min
 # each: about 65 min to f39b431f, about 107 min to the shipped 80809408.
+# With the current code (the SBC QP in C, the fit on two threads: 1.57x on the shipped leg's first two iterations)
+# about 70 min there (estimated), about 2.6 h on the nineteenth session's machine (27.9 min for the last leg).
 # Result: on Swap Goal sweep seeds 0-7 (50 trials each) f39b431f flies 0.911, 064b13d5 0.919, 80809408 0.935 (0.926 on
 # the unused seeds 8-15; the SBC 0.977 / 0.966). Its third leg was scratchmirrorleg3_train.yaml (eaba7638, 0.900 on
 # the same seeds) until the fifteenth session; it ended with the fourth leg 064b13d5 in the sixteenth session.
