@@ -187,15 +187,18 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
     caller_threads = torch.get_num_threads()
     torch.set_num_threads(threads)
     try:
-        return _fit(torch, actor, obs, target, epochs=epochs, batch_size=batch_size, lr=lr, weight_decay=weight_decay,
+        return _fit(actor, obs, target, epochs=epochs, batch_size=batch_size, lr=lr, weight_decay=weight_decay,
                     loss_kind=loss_kind, rng=rng, device=device, optimizer=optimizer, weight=weight,
                     tilt_weight=tilt_weight, huber_delta=huber_delta, mirror=mirror, on_epoch=on_epoch)
     finally:
         torch.set_num_threads(caller_threads)
 
 
-def _fit(torch, actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind, rng, device, optimizer, weight,
+def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind, rng, device, optimizer, weight,
          tilt_weight, huber_delta, mirror, on_epoch):
+    """`fit`'s loop, on the torch threads `fit` has set."""
+    import torch
+
     from learn_hil.train.mirror import TorchMirror
 
     actor.train()
