@@ -12,58 +12,50 @@ from pathlib import Path
 
 import pytest
 
-# Each script starts a pool of 2 workers, leaves both busy in a long task, prints "ready" and waits.
-ROLLOUT_POOL = """
+# A script that starts a pool of 2 workers ({pool}), leaves both busy in a long task, prints "ready" and waits;
+# pool.{run} submits a task, whose handle has the method {result}(timeout).
+SCRIPT = """
 import time
-from learn_hil.train.rollout import rollout_pool
-pool = rollout_pool(2)
-[f.result(timeout=60) for f in [pool.submit(time.sleep, 0.2) for _ in range(4)]]  # both workers up
-busy = [pool.submit(time.sleep, 100.0) for _ in range(2)]
+{imports}
+pool = {pool}
+[r.{result}(timeout=60) for r in [pool.{run}(time.sleep, {sleep_short}) for _ in range(4)]]  # both up
+busy = [pool.{run}(time.sleep, {sleep_long}) for _ in range(2)]
 time.sleep(1.0)
 print("ready", flush=True)
 time.sleep(120)
 """
-TRIAL_POOL = """
-import multiprocessing as mp, time
-from learn_hil.workers import exit_with_parent
-pool = mp.get_context("spawn").Pool(2, initializer=exit_with_parent)
-[r.get(timeout=60) for r in [pool.apply_async(time.sleep, (0.2,)) for _ in range(4)]]  # both workers up
-busy = [pool.apply_async(time.sleep, (100.0,)) for _ in range(2)]
-time.sleep(1.0)
-print("ready", flush=True)
-time.sleep(120)
-"""
-# the same pool as rollout_pool without the initializer
-BARE_POOL = ROLLOUT_POOL.replace("from learn_hil.train.rollout import rollout_pool", """
-import multiprocessing as mp
-from concurrent.futures import ProcessPoolExecutor""").replace(
-    "rollout_pool(2)", 'ProcessPoolExecutor(2, mp_context=mp.get_context("spawn"))')
+EXECUTOR = dict(run="submit", result="result", sleep_short="0.2", sleep_long="100.0")
+MP_POOL = dict(run="apply_async", result="get", sleep_short="(0.2,)", sleep_long="(100.0,)")
+ROLLOUT_POOL = SCRIPT.format(imports="from learn_hil.train.rollout import rollout_pool", pool="rollout_pool(2)",
+                             **EXECUTOR)
+TRIAL_POOL = SCRIPT.format(imports="from learn_hil.workers import spawn_pool", pool="spawn_pool(2)", **MP_POOL)
+BARE_EXECUTOR = SCRIPT.format(  # spawn_executor without the initializer
+    imports="import multiprocessing as mp\nfrom concurrent.futures import ProcessPoolExecutor",
+    pool='ProcessPoolExecutor(2, mp_context=mp.get_context("spawn"))', **EXECUTOR)
+
+
+def _stat(pid_dir: Path) -> list[str] | None:
+    """/proc/PID/stat after the command name (state, ppid, ...), or None once the process is gone."""
+    try:
+        return (pid_dir / "stat").read_text().rsplit(")", 1)[1].split()
+    except (FileNotFoundError, ProcessLookupError):
+        return None
 
 
 def _alive(pid: int) -> bool:
     """pid exists and is not a zombie (an orphan nobody reaps)."""
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
-    except (FileNotFoundError, ProcessLookupError):
-        return False
+    fields = _stat(Path(f"/proc/{pid}"))
+    return fields is not None and fields[0] != "Z"
 
 
 def _children(pid: int) -> list[int]:
-    """The live processes whose parent is pid (from /proc)."""
-    found = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except (FileNotFoundError, ProcessLookupError):
-            continue
-        if int(fields[1]) == pid and fields[0] != "Z":
-            found.append(int(stat.parent.name))
-    return found
+    """The live processes whose parent is pid."""
+    return [int(d.name) for d in Path("/proc").glob("[0-9]*")
+            if (f := _stat(d)) is not None and int(f[1]) == pid and f[0] != "Z"]
 
 
 def _orphans_after_parent_killed(script: str, wait_s: float) -> list[int]:
-    """Run `script`, SIGKILL it once it is ready, return its child processes
-    still alive after wait_s."""
+    """Run `script`, SIGKILL it once it is ready, return its child processes still alive after wait_s."""
     parent = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
     try:
         ready, _, _ = select.select([parent.stdout], [], [], 60.0)
@@ -82,7 +74,7 @@ def _orphans_after_parent_killed(script: str, wait_s: float) -> list[int]:
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
-@pytest.mark.parametrize("script", [ROLLOUT_POOL, TRIAL_POOL], ids=["rollout_pool", "trial_pool"])
+@pytest.mark.parametrize("script", [ROLLOUT_POOL, TRIAL_POOL], ids=["rollout_pool", "spawn_pool"])
 def test_pool_workers_exit_when_their_parent_is_killed(script):
     assert _orphans_after_parent_killed(script, wait_s=10.0) == []
 
@@ -90,7 +82,7 @@ def test_pool_workers_exit_when_their_parent_is_killed(script):
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 def test_without_the_initializer_workers_outlive_a_killed_parent():
     """The premise: a bare spawn ProcessPoolExecutor's workers live on once their parent is gone."""
-    orphans = _orphans_after_parent_killed(BARE_POOL, wait_s=2.0)
+    orphans = _orphans_after_parent_killed(BARE_EXECUTOR, wait_s=2.0)
     for pid in orphans:
         os.kill(pid, signal.SIGKILL)
     assert orphans

@@ -65,11 +65,9 @@ def _iter_results(specs: list[dict], workers: int, ray_address: str | None):
         for s in specs:
             yield run_trial(s)
         return
-    import multiprocessing as mp
+    from learn_hil.workers import spawn_pool
 
-    from learn_hil.workers import exit_with_parent
-
-    with mp.get_context("spawn").Pool(min(workers, len(specs)), initializer=exit_with_parent) as pool:
+    with spawn_pool(min(workers, len(specs))) as pool:
         yield from pool.imap_unordered(run_trial, specs)
 
 

@@ -328,9 +328,6 @@ def rollout_pool(workers: int):
     this process, `learn_hil.workers`), or None for <= 1."""
     if workers <= 1:
         return None
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
+    from learn_hil.workers import spawn_executor
 
-    from learn_hil.workers import exit_with_parent
-
-    return ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=exit_with_parent)
+    return spawn_executor(workers)
