@@ -39,8 +39,9 @@ from learn_hil.train.config import TrainConfig
 from learn_hil.train.rollout import encounter_mask, fly_rollouts, nearest_ranges, plan_rollout, sample_batch
 
 SATURATION = 1.0 - 1e-6
-# torch threads of the fitting loop: at batch 2048 two threads fit 1.6x faster than one on a 2-core machine (the
-# rollout workers are idle meanwhile). A fixed count, not the machine's, so a recipe's weights do not depend on it.
+# torch threads of the fitting loop: at batch 2048 two threads fit 1.24-1.6x faster than one on a 2-core machine (the
+# rollout workers are idle meanwhile). A fixed count, not the machine's core count, so the weights do not depend on
+# that (they still depend on the CPU: README, Reproducibility).
 FIT_THREADS = 2
 
 
