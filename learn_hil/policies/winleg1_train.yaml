@@ -1,0 +1,5 @@
+# Leg 1 of winchain_train.yaml: scratchmirror_train.yaml with a DAgger window of 350k samples instead of 900k (the
+# reservoir stays 200k), so each fitting epoch costs about half (twenty-first session; result in winchain_train.yaml).
+base: scratchmirror_train.yaml  # this recipe, with the keys below changed
+dagger:
+  max_samples: 350000
