@@ -776,6 +776,9 @@ def test_fit_bench_runs_the_same_fit_on_one_thread_and_on_fit_threads():
     assert out["one_thread_loss"] > 0
     assert out["fit_threads_loss"] == pytest.approx(out["one_thread_loss"], rel=1e-4)
     assert out["one_thread_ms_per_step"] > 0 and out["fit_threads_ms_per_step"] > 0
+    # 3 minibatches of samples: the recipe's minibatch and twice it fit in them, four times it does not
+    assert sorted(out["us_per_sample"]) == [out["batch_size"], 2 * out["batch_size"]]
+    assert all(us > 0 for us in out["us_per_sample"].values())
 
 
 def test_rollout_bench_flies_the_same_samples_both_ways():

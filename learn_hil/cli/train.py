@@ -129,7 +129,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
     @bench.command("fit")
     def bench_fit(steps: int = typer.Option(40, help="minibatches of the shipped recipe's batch size"),
                   json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
-        """The DAgger fitting step: one torch thread vs dagger.FIT_THREADS (same weights and minibatches)."""
+        """The DAgger fitting step: one torch thread vs dagger.FIT_THREADS (same weights and minibatches), and the
+        same samples in 2x and 4x the recipe's minibatch: time per sample."""
         from learn_hil.cli._common import print_table
         from learn_hil.train.bench import run_fit_bench
 
@@ -143,6 +144,10 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                      "loss"],
                     [[out["steps"], out["batch_size"], out["fit_threads"], out["one_thread_ms_per_step"],
                       out["fit_threads_ms_per_step"], out["speedup"], out["one_thread_loss"], out["fit_threads_loss"]]])
+        base_us = out["us_per_sample"][out["batch_size"]]
+        print_table(["batch", "steps", "us/sample", "x recipe batch"],
+                    [[batch, out["steps"] * out["batch_size"] // batch, us, base_us / us]
+                     for batch, us in out["us_per_sample"].items()])
 
     @bench.command("rollouts")
     def bench_rollouts(batches: int = typer.Option(2, help="rollout batches (16 worlds x 8 drones each)"),

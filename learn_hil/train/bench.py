@@ -50,10 +50,14 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
             "speedup": seq_s / par_s, "same_samples": same}
 
 
+MINIBATCH_FACTORS = (2, 4)  # `bench fit`'s larger minibatches, in multiples of the recipe's
+
+
 def run_fit_bench(*, steps: int = 40, seed: int = 0) -> dict:
     """`learn-hil bench fit`: the shipped recipe's fitting step (its batch, loss, weights and mirror) on the shipped
     policy, `steps` minibatches of fresh rollout samples, with one torch thread (the baseline) and with `FIT_THREADS`.
-    Both start from the same weights and optimizer state and see the same minibatches."""
+    Both start from the same weights and optimizer state and see the same minibatches. `us_per_sample`: the same
+    samples fitted once in the recipe's minibatch and in `MINIBATCH_FACTORS` times it (where that fits in them)."""
     import copy
 
     from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
@@ -83,4 +87,13 @@ def run_fit_bench(*, steps: int = 40, seed: int = 0) -> dict:
         out[f"{name}_ms_per_step"] = (time.perf_counter() - t0) / steps * 1e3
         out[f"{name}_loss"] = losses[0]
     out["speedup"] = out["one_thread_ms_per_step"] / out["fit_threads_ms_per_step"]
+    # the same samples in larger minibatches (fewer steps) on FIT_THREADS: the cost of an epoch per sample
+    out["us_per_sample"] = {d.batch_size: out["fit_threads_ms_per_step"] / d.batch_size * 1e3}
+    for factor in MINIBATCH_FACTORS:
+        batch = factor * d.batch_size
+        if batch > len(obs):
+            continue
+        t0 = time.perf_counter()
+        fit(copy.deepcopy(actor), obs, target, rng=np.random.default_rng(seed), **{**args, "batch_size": batch})
+        out["us_per_sample"][batch] = (time.perf_counter() - t0) / len(obs) * 1e6
     return out
