@@ -65,8 +65,9 @@ def test_every_committed_training_config_loads_and_its_warm_start_is_committed(c
     from learn_hil.train.chain import load_chain, read_chain
     from learn_hil.train.config import load_config, resolve_init_checkpoint
 
-    legs = read_chain(config)
-    if legs is not None:  # a chain recipe: its legs are committed recipes, each checked here by itself
+    recipe = read_chain(config)
+    if recipe is not None:  # a chain recipe: its legs are committed recipes, each checked here by itself
+        legs = recipe.legs
         assert all(leg.is_file() and leg.parent == config.parent for leg in legs), f"{config.name}: {legs}"
         load_chain(config)
         return

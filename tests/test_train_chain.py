@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from learn_hil.train.config import load_config
@@ -44,6 +45,53 @@ def test_a_chain_rebuilds_its_legs_trained_one_by_one(tmp_path):
     assert json.loads((tmp_path / "out" / "chain.json").read_text())["legs"][1]["hash"] == two["average"]["hash"]
 
 
+def test_a_chain_that_carries_the_dataset_starts_each_later_leg_with_the_samples_the_leg_before_ended_with(tmp_path):
+    """With carry_dataset, leg 2 fits leg 1's final samples from its first iteration on (and so ends elsewhere
+    than the same chain without it); chain.json says how many samples each leg started with."""
+    import csv
+
+    from learn_hil.train.chain import train_chain
+
+    _write_legs(tmp_path)
+    plain = train_chain(tmp_path / "chain.yaml", tmp_path / "plain", evaluate=False, max_steps=30)
+    (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
+    carried = train_chain(tmp_path / "chain.yaml", tmp_path / "carried", evaluate=False, max_steps=30)
+
+    def first_rows(out):
+        return [next(csv.DictReader((tmp_path / out / leg / "curves.csv").open())) for leg in ("leg1", "leg2")]
+
+    leg1_end = list(csv.DictReader((tmp_path / "carried" / "leg1" / "curves.csv").open()))[-1]
+    plain_rows, carried_rows = first_rows("plain"), first_rows("carried")
+    assert plain["carry_dataset"] is False and carried["carry_dataset"] is True
+    assert [leg["carried_samples"] for leg in plain["legs"]] == [0, 0]
+    assert [leg["carried_samples"] for leg in carried["legs"]] == [0, int(leg1_end["dataset"])]
+    assert carried["legs"][0]["hash"] == plain["legs"][0]["hash"]  # leg 1 is the same either way
+    new = int(carried_rows[1]["samples_new"])
+    assert int(plain_rows[1]["dataset"]) == new
+    assert int(carried_rows[1]["dataset"]) == int(leg1_end["dataset"]) + new
+    assert carried["legs"][1]["hash"] != plain["legs"][1]["hash"]
+
+
+def test_a_carried_dataset_keeps_every_sample_under_the_new_caps():
+    from learn_hil.train.dagger import Dataset
+
+    def chunk(start, n):
+        return np.arange(start, start + n, dtype=np.float32)[:, None].repeat(2, 1), np.zeros((n, 4), np.float32)
+
+    old = Dataset(max_samples=300, reservoir=100, seed=1)
+    for k in range(5):
+        old.add(*chunk(100 * k, 100))
+    assert old.recent == 300 and len(old.res_obs) == 100
+    same = old.carried(300, 100, seed=2)
+    assert np.array_equal(same.arrays()[0], old.arrays()[0])
+    smaller = old.carried(100, 50, seed=2)  # two chunks more evicted, into a reservoir half the size
+    obs, _ = smaller.arrays()
+    assert smaller.recent == 100 and len(smaller.res_obs) == 50 and len(obs) == 150
+    assert np.array_equal(obs[:100, 0], np.arange(400, 500))  # the newest chunk stays in the window
+    assert set(obs[100:, 0]) <= set(old.arrays()[0][:, 0])  # the reservoir holds only earlier samples
+    assert smaller.seen_evicted == old.seen_evicted + 200
+
+
 def test_a_chain_says_when_a_leg_starts_elsewhere_than_its_recipe_named(tmp_path):
     from learn_hil.train.chain import train_chain
 
@@ -67,6 +115,7 @@ def test_the_committed_from_scratch_chain_names_the_committed_legs():
 @pytest.mark.parametrize("chain, leg1, match", [
     ("chain: [leg1.yaml]\nseed: 3\n", None, "seed: a chain recipe holds only `chain:`"),
     ("chain: []\n", None, "chain: expected a non-empty list"),
+    ("chain: [leg1.yaml]\ncarry_dataset: 1\n", None, "carry_dataset: expected true or false, got 1"),
     ("chain: [nope.yaml]\n", None, "leg 1 nope.yaml not found"),
     ("chain: [leg1.yaml, leg1.yaml]\n", "seed: 3\ndagger: {iterations: 2}\n", "dagger.average_from: leg 1 of"),
 ])

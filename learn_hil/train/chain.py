@@ -8,6 +8,10 @@ or from its init_checkpoint). Every later leg starts from `out/leg<k-1>/average.
 its recipe names; the hash that recipe names is compared with the one the chain made, so a chain that rebuilds its
 legs bit for bit says so (`same_as_recipe`). The last leg's average is copied to `out/average.pt`, and
 `out/chain.json` records each leg's file, warm start, hash and minutes.
+
+With `carry_dataset: true` every later leg also starts with the DAgger dataset the leg before it ended with (its
+recent window and reservoir, labelled by the same expert), under its own `max_samples` and `reservoir_samples`: its
+first iterations then fit the earlier legs' samples too, not only their own. Such a leg cannot be rebuilt alone.
 """
 
 from __future__ import annotations
@@ -17,13 +21,20 @@ import json
 import shutil
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from learn_hil.train.config import TrainConfig, TrainConfigError, load_config
 
 
-def read_chain(path: str | Path) -> list[Path] | None:
-    """The leg files of a chain recipe, or None when `path` is an ordinary recipe. Raises TrainConfigError."""
+@dataclass(frozen=True)
+class ChainRecipe:
+    legs: list[Path]  # the leg recipe files, in order
+    carry_dataset: bool = False  # every later leg starts with the previous leg's DAgger dataset
+
+
+def read_chain(path: str | Path) -> ChainRecipe | None:
+    """The chain recipe at `path`, or None when `path` is an ordinary recipe. Raises TrainConfigError."""
     import yaml
 
     path = Path(path)
@@ -35,21 +46,25 @@ def read_chain(path: str | Path) -> list[Path] | None:
         return None  # load_config reports the syntax error
     if not isinstance(data, dict) or "chain" not in data:
         return None
-    extra = sorted(set(data) - {"chain"})
+    extra = sorted(set(data) - {"chain", "carry_dataset"})
     if extra:
-        raise TrainConfigError(f"{path}: {extra[0]}: a chain recipe holds only `chain:` (a list of leg recipes); "
-                               "set the key in a leg's recipe")
+        raise TrainConfigError(f"{path}: {extra[0]}: a chain recipe holds only `chain:` (a list of leg recipes) and "
+                               "`carry_dataset:`; set the key in a leg's recipe")
+    carry = data.get("carry_dataset", False)
+    if not isinstance(carry, bool):
+        raise TrainConfigError(f"{path}: carry_dataset: expected true or false, got {carry!r}")
     legs = data["chain"]
     if not isinstance(legs, list) or not legs or not all(isinstance(x, str) and x for x in legs):
         raise TrainConfigError(f"{path}: chain: expected a non-empty list of leg recipe files, got {legs!r}")
-    return [path.parent / leg for leg in legs]
+    return ChainRecipe([path.parent / leg for leg in legs], carry)
 
 
 def load_chain(path: str | Path) -> list[TrainConfig]:
     """Every leg's resolved recipe; every leg but the last must write an average (`dagger.average_from`)."""
-    files = read_chain(path)
-    if files is None:
+    recipe = read_chain(path)
+    if recipe is None:
         raise TrainConfigError(f"{path}: not a chain recipe (expected a `chain:` list)")
+    files = recipe.legs
     legs = []
     for k, file in enumerate(files):
         if not file.is_file():
@@ -70,11 +85,13 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     from learn_hil.train.trainer import train
 
     legs = load_chain(path)
+    carry = read_chain(path).carry_dataset
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     records: list[dict] = []
     t0 = time.perf_counter()
     previous: dict | None = None
+    dataset = None  # the previous leg's DAgger dataset, with carry_dataset
     for k, cfg in enumerate(legs, start=1):
         named_hash = cfg.init_checkpoint_hash
         if previous is not None:
@@ -83,14 +100,16 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
         t_leg = time.perf_counter()
         leg_progress = None if progress is None else (lambda event, record, k=k: progress(k, event, record))
         summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
-                        workers=workers, max_steps=max_steps, fit_threads=fit_threads)
+                        workers=workers, max_steps=max_steps, fit_threads=fit_threads,
+                        dataset=dataset if carry else None)
+        dataset = summary.pop("dataset") if carry else None
         average = summary.get("average")
         if previous is not None:
             start = previous["hash"]
         else:
             start = "scratch" if cfg.init_checkpoint is None else str(cfg.init_checkpoint)
         record = {"leg": k, "recipe": str(cfg.source_path), "seed": cfg.seed, "start": start,
-                  "recipe_start_hash": named_hash,
+                  "recipe_start_hash": named_hash, "carried_samples": summary["carried_samples"],
                   "hash": None if average is None else average["hash"],
                   "path": None if average is None else average["path"],
                   "minutes": (time.perf_counter() - t_leg) / 60.0}
@@ -98,7 +117,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
             record["same_as_recipe"] = previous["hash"] == named_hash
         records.append(record)
         previous = record
-    result = {"chain": str(path), "legs": records, "minutes": (time.perf_counter() - t0) / 60.0}
+    result = {"chain": str(path), "carry_dataset": carry, "legs": records, "minutes": (time.perf_counter() - t0) / 60.0}
     if previous is not None and previous["path"] is not None:
         shutil.copyfile(previous["path"], out / "average.pt")
         result.update(average=str(out / "average.pt"), hash=previous["hash"])

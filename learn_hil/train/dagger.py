@@ -141,6 +141,16 @@ class Dataset:
         self.res_target[slots] = target[keep]
         self.seen_evicted += len(obs)
 
+    def carried(self, max_samples: int, reservoir: int, seed: int) -> Dataset:
+        """These samples under new caps and seed (a chain's next leg): the reservoir keeps its first `reservoir`
+        samples, then the oldest recent chunks are evicted into it until the window fits `max_samples`."""
+        out = Dataset(max_samples, reservoir, seed=seed, seen_evicted=self.seen_evicted)
+        if self.res_obs is not None and reservoir > 0:
+            out.res_obs, out.res_target = self.res_obs[:reservoir].copy(), self.res_target[:reservoir].copy()
+        for obs, target in zip(self.obs, self.target, strict=True):
+            out.add(obs, target)
+        return out
+
     @property
     def recent(self) -> int:
         return int(sum(len(o) for o in self.obs))
@@ -265,18 +275,21 @@ def rollout_kwargs(cfg: TrainConfig) -> tuple[dict, dict]:
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
                on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None,
                warm: bool = False, on_epoch: Callable[[int, int], None] | None = None, pool=None,
-               fit_threads: int = FIT_THREADS) -> dict:
+               fit_threads: int = FIT_THREADS, dataset: Dataset | None = None) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
     curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
     of each rollout (tests). `warm`: the actor is a warm start whose normalisation stays frozen; from
     scratch it follows the data until iteration `dagger.average_from` (when set), then stays. `pool`
     (`rollout.rollout_pool`): the iteration's rollout batches fly there in parallel, with the same samples.
-    `fit_threads`: torch threads of the fitting step.
+    `fit_threads`: torch threads of the fitting step. `dataset`: start with those samples (`Dataset.carried`).
     Returns a summary (with the aggregate `dataset`)."""
     from learn_hil.policy.normalization import RunningNormalizer
     d = cfg.dagger
     rng = np.random.default_rng(cfg.seed)
-    data = Dataset(d.max_samples, d.reservoir_samples, seed=cfg.seed)
+    if dataset is None:
+        data = Dataset(d.max_samples, d.reservoir_samples, seed=cfg.seed)
+    else:
+        data = dataset.carried(d.max_samples, d.reservoir_samples, seed=cfg.seed)
     normalizer = RunningNormalizer(layout.OBS_DIM)
     plan_kw, fly_kw = rollout_kwargs(cfg)
     optimizer = None

@@ -60,8 +60,10 @@ def flat_eval(result: dict) -> dict:
 
 def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
           progress: Callable[[str, dict], None] | None = None, max_steps: int | None = None,
-          evaluate: bool = True, workers: int = 1, fit_threads: int | None = None) -> dict:
-    """Run the configured stages; returns the summary dict (also written to out/summary.json).
+          evaluate: bool = True, workers: int = 1, fit_threads: int | None = None, dataset=None) -> dict:
+    """Run the configured stages; returns the summary dict (also written to out/summary.json, all but its
+    `dataset`: the DAgger aggregate the run ended with). `dataset` (`dagger.Dataset`): start with those samples
+    (a chain's `carry_dataset`); summary["carried_samples"] says how many.
     `workers` > 1: each DAgger iteration's rollout batches fly in that many processes at once (same samples).
     `fit_threads`: torch threads of the fitting step (default `dagger.FIT_THREADS`; the weights depend on it).
 
@@ -147,13 +149,14 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
                                   **init_meta})
             actor.to(device)
 
-    summary: dict = {"config": cfg.to_dict(), "fit_threads": fit_threads or FIT_THREADS}
+    summary: dict = {"config": cfg.to_dict(), "fit_threads": fit_threads or FIT_THREADS,
+                     "carried_samples": 0 if dataset is None else len(dataset)}
     pool = rollout_pool(min(workers, cfg.dagger.batches_per_iteration))
     try:
         stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
                             max_steps=max_steps, warm=cfg.init_checkpoint is not None,
                             on_epoch=on_epoch if cfg.dagger.average_epochs else None, pool=pool,
-                            fit_threads=summary["fit_threads"])
+                            fit_threads=summary["fit_threads"], dataset=dataset)
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
@@ -175,6 +178,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
     summary["best"] = {k: v for k, v in best.items()}
     summary["train_s"] = time.perf_counter() - t0
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    summary["dataset"] = stage1["dataset"]
     return summary
 
 
