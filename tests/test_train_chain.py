@@ -151,10 +151,13 @@ def test_cli_trains_a_chain_and_reports_each_leg(tmp_path, capsys, monkeypatch):
     from learn_hil.cli import main
 
     _write_legs(tmp_path, leg2_hash="0badcafe")
+    (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
     monkeypatch.setattr(chain, "train_chain", functools.partial(chain.train_chain, max_steps=30))  # short flights
     main(["train", str(tmp_path / "chain.yaml"), "--out", str(tmp_path / "out"), "--no-eval", "--workers", "1"])
     out = capsys.readouterr().out
     legs = json.loads((tmp_path / "out" / "chain.json").read_text())["legs"]
+    assert legs[1]["carried_samples"] > 0
     assert f"leg 1 leg1.yaml: from scratch -> {legs[0]['hash']}" in out
-    assert f"leg 2 leg2.yaml: from {legs[0]['hash']} (its recipe names 0badcafe) -> {legs[1]['hash']}" in out
+    assert (f"leg 2 leg2.yaml: from {legs[0]['hash']} (its recipe names 0badcafe) with {legs[1]['carried_samples']} "
+            f"carried samples -> {legs[1]['hash']}") in out
     assert f"(hash {legs[1]['hash']})" in out
