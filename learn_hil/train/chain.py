@@ -91,7 +91,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     records: list[dict] = []
     t0 = time.perf_counter()
     previous: dict | None = None
-    dataset = None  # the previous leg's DAgger dataset, with carry_dataset
+    dataset = None  # with carry_dataset: the DAgger dataset the previous leg ended with
     for k, cfg in enumerate(legs, start=1):
         named_hash = cfg.init_checkpoint_hash
         if previous is not None:
@@ -100,8 +100,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
         t_leg = time.perf_counter()
         leg_progress = None if progress is None else (lambda event, record, k=k: progress(k, event, record))
         summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
-                        workers=workers, max_steps=max_steps, fit_threads=fit_threads,
-                        dataset=dataset if carry else None)
+                        workers=workers, max_steps=max_steps, fit_threads=fit_threads, dataset=dataset)
         dataset = summary.pop("dataset") if carry else None
         average = summary.get("average")
         if previous is not None:

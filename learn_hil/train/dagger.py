@@ -282,7 +282,8 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
     scratch it follows the data until iteration `dagger.average_from` (when set), then stays. `pool`
     (`rollout.rollout_pool`): the iteration's rollout batches fly there in parallel, with the same samples.
     `fit_threads`: torch threads of the fitting step. `dataset`: start with those samples (`Dataset.carried`).
-    Returns a summary (with the aggregate `dataset`)."""
+    Returns a summary (with the aggregate `dataset`, and `carried_samples`: how many of `dataset`'s samples it
+    started with, under this recipe's caps)."""
     from learn_hil.policy.normalization import RunningNormalizer
     d = cfg.dagger
     rng = np.random.default_rng(cfg.seed)
@@ -290,6 +291,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         data = Dataset(d.max_samples, d.reservoir_samples, seed=cfg.seed)
     else:
         data = dataset.carried(d.max_samples, d.reservoir_samples, seed=cfg.seed)
+    carried_samples = len(data)
     normalizer = RunningNormalizer(layout.OBS_DIM)
     plan_kw, fly_kw = rollout_kwargs(cfg)
     optimizer = None
@@ -349,4 +351,5 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         history.append(record)
         if on_iteration is not None:
             on_iteration(record)
-    return {"history": history, "normalizer": normalizer.state_dict(), "samples": len(data), "dataset": data}
+    return {"history": history, "normalizer": normalizer.state_dict(), "samples": len(data), "dataset": data,
+            "carried_samples": carried_samples}

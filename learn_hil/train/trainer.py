@@ -63,7 +63,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
           evaluate: bool = True, workers: int = 1, fit_threads: int | None = None, dataset=None) -> dict:
     """Run the configured stages; returns the summary dict (also written to out/summary.json, all but its
     `dataset`: the DAgger aggregate the run ended with). `dataset` (`dagger.Dataset`): start with those samples
-    (a chain's `carry_dataset`); summary["carried_samples"] says how many.
+    (a chain's `carry_dataset`); summary["carried_samples"] says how many it kept under this recipe's caps.
     `workers` > 1: each DAgger iteration's rollout batches fly in that many processes at once (same samples).
     `fit_threads`: torch threads of the fitting step (default `dagger.FIT_THREADS`; the weights depend on it).
 
@@ -149,8 +149,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
                                   **init_meta})
             actor.to(device)
 
-    summary: dict = {"config": cfg.to_dict(), "fit_threads": fit_threads or FIT_THREADS,
-                     "carried_samples": 0 if dataset is None else len(dataset)}
+    summary: dict = {"config": cfg.to_dict(), "fit_threads": fit_threads or FIT_THREADS}
     pool = rollout_pool(min(workers, cfg.dagger.batches_per_iteration))
     try:
         stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
@@ -161,6 +160,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
         if pool is not None:
             pool.shutdown(cancel_futures=True)
     summary["dagger"] = stage1["history"]
+    summary["carried_samples"] = stage1["carried_samples"]
     if cfg.dagger.average_from is not None:
         summary["average"] = write_average(cfg, out, init_meta, evaluate)
     if cfg.ppo.enabled:
