@@ -72,6 +72,81 @@ def test_a_chain_that_carries_the_dataset_starts_each_later_leg_with_the_samples
     assert carried["legs"][1]["hash"] != plain["legs"][1]["hash"]
 
 
+def test_a_stopped_carry_chain_resumes_where_it_ended_bit_for_bit(tmp_path):
+    """A carry chain stopped in leg 2 and run again with resume keeps leg 1 (not trained again: its files are
+    untouched), starts leg 2 with the samples leg 1 ended with (out/dataset.npz) and ends at the same hash as the
+    chain run in one go; chain.json is written after every leg."""
+    from learn_hil.train.chain import train_chain
+
+    _write_legs(tmp_path)
+    (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
+    whole = train_chain(tmp_path / "chain.yaml", tmp_path / "whole", evaluate=False, max_steps=30)
+
+    def stop_in_leg_2(leg, event, record):
+        if leg == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, progress=stop_in_leg_2)
+    stopped = json.loads((tmp_path / "out" / "chain.json").read_text())
+    assert [leg["hash"] for leg in stopped["legs"]] == [whole["legs"][0]["hash"]] and "hash" not in stopped
+    leg1_file = tmp_path / "out" / "leg1" / "average.pt"
+    written = leg1_file.stat().st_mtime_ns
+    events = []
+    resumed = train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True,
+                          progress=lambda leg, event, record: events.append((leg, event)))
+    assert events[0] == (1, "kept") and all(leg == 2 for leg, event in events[1:])
+    assert leg1_file.stat().st_mtime_ns == written
+    assert [leg["hash"] for leg in resumed["legs"]] == [leg["hash"] for leg in whole["legs"]]
+    assert resumed["hash"] == whole["hash"]
+    assert resumed["legs"][1]["carried_samples"] == whole["legs"][1]["carried_samples"] > 0
+
+
+def test_resume_refuses_a_run_of_another_recipe_or_a_lost_dataset(tmp_path):
+    """resume keeps a leg only if it was trained from the same resolved recipe, with the same carry_dataset, its
+    average still hashes as recorded, and (carrying) out/dataset.npz holds that leg's samples."""
+    from learn_hil.train.chain import train_chain
+    from learn_hil.train.config import TrainConfigError
+
+    _write_legs(tmp_path)
+    (tmp_path / "one.yaml").write_text("chain: [leg1.yaml]\ncarry_dataset: true\n")
+    (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
+    train_chain(tmp_path / "one.yaml", tmp_path / "out", evaluate=False, max_steps=30)
+    (tmp_path / "plain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\n")
+    with pytest.raises(TrainConfigError, match="carry_dataset is True"):
+        train_chain(tmp_path / "plain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    (tmp_path / "dataset.npz").write_bytes((tmp_path / "out" / "dataset.npz").read_bytes())
+    (tmp_path / "out" / "dataset.npz").unlink()
+    with pytest.raises(TrainConfigError, match="dataset.npz: not found"):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    (tmp_path / "dataset.npz").replace(tmp_path / "out" / "dataset.npz")
+    (tmp_path / "leg1.yaml").write_text(TINY_DAGGER.format(seed=5))
+    with pytest.raises(TrainConfigError, match="leg 1 was trained from another recipe"):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+
+
+def test_a_saved_dataset_loads_back_the_same_samples_and_eviction_state(tmp_path):
+    from learn_hil.train.dagger import Dataset
+
+    rng = np.random.default_rng(0)
+    data = Dataset(100, 30, seed=7)
+    for n in (40, 50, 60, 45):
+        data.add(rng.random((n, 5), dtype=np.float32), rng.random((n, 2), dtype=np.float32))
+    data.save(tmp_path / "d.npz", leg=2, hash="0badcafe")
+    back, meta = Dataset.load(tmp_path / "d.npz")
+    assert meta == {"leg": 2, "hash": "0badcafe"}
+    assert (back.max_samples, back.reservoir, back.seed, back.seen_evicted) == (100, 30, 7, data.seen_evicted) != 0
+    assert [len(o) for o in back.obs] == [len(o) for o in data.obs]
+    for got, want in zip(back.arrays(), data.arrays(), strict=True):
+        np.testing.assert_array_equal(got, want)
+    more = rng.random((70, 5), dtype=np.float32), rng.random((70, 2), dtype=np.float32)
+    data.add(*more)
+    back.add(*more)  # evicts the same way
+    np.testing.assert_array_equal(back.res_obs, data.res_obs)
+    empty, _ = Dataset.load((Dataset(10).save(tmp_path / "e.npz"), tmp_path / "e.npz")[1])
+    assert len(empty) == 0 and empty.obs == [] and empty.res_obs is None
+
+
 def test_a_carried_dataset_keeps_every_sample_under_the_new_caps():
     from learn_hil.train.dagger import Dataset
 
@@ -161,3 +236,27 @@ def test_cli_trains_a_chain_and_reports_each_leg(tmp_path, capsys, monkeypatch):
     assert (f"leg 2 leg2.yaml: from {legs[0]['hash']} (its recipe names 0badcafe) with {legs[1]['carried_samples']} "
             f"carried samples -> {legs[1]['hash']}") in out
     assert f"(hash {legs[1]['hash']})" in out
+
+
+def test_cli_resume_keeps_a_finished_chain_and_refuses_a_plain_recipe(tmp_path, capsys, monkeypatch):
+    import functools
+
+    import learn_hil.train.chain as chain
+    from learn_hil.cli import main
+
+    _write_legs(tmp_path)
+    (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
+    monkeypatch.setattr(chain, "train_chain", functools.partial(chain.train_chain, max_steps=30))  # short flights
+    args = ["train", str(tmp_path / "chain.yaml"), "--out", str(tmp_path / "out"), "--no-eval", "--workers", "1"]
+    main(args)
+    first = json.loads((tmp_path / "out" / "chain.json").read_text())
+    capsys.readouterr()
+    main(args + ["--resume"])
+    out = capsys.readouterr().out
+    assert f"[leg 1] kept from {tmp_path / 'out'}: {first['legs'][0]['hash']}" in out
+    assert f"[leg 2] kept from {tmp_path / 'out'}: {first['hash']}" in out and "dagger" not in out
+    assert json.loads((tmp_path / "out" / "chain.json").read_text())["legs"] == first["legs"]
+    with pytest.raises(SystemExit) as exc:
+        main(["train", str(tmp_path / "leg1.yaml"), "--out", str(tmp_path / "plain"), "--resume"])
+    assert exc.value.code == 2 and "--resume: " in capsys.readouterr().err
+    assert not (tmp_path / "plain").exists()

@@ -50,7 +50,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                                                          "the weights depend on the count: use 1 beside other work)"),
                   json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
                   show_config: bool = typer.Option(False, "--show-config",
-                                                   help="print the resolved recipe (base: chain merged) and exit")) -> None:
+                                                   help="print the resolved recipe (base: chain merged) and exit"),
+                  resume: bool = typer.Option(False, "--resume", help="a chain recipe: keep the legs --out already "
+                                              "holds from the same recipes, train the rest")) -> None:
         """Train: rollouts, checkpoints every iteration (out/*.pt, best.pt), curves in out/curves.csv."""
         from tqdm import tqdm
 
@@ -66,8 +68,10 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             raise TrainConfigError(f"--fit-threads: expected a count >= 1, got {fit_threads}")
         if read_chain(config) is not None:
             _train_chain(config, out, device=device, seed=seed, no_eval=no_eval, workers=workers,
-                         fit_threads=fit_threads, json=json, show_config=show_config)
+                         fit_threads=fit_threads, json=json, show_config=show_config, resume=resume)
             return
+        if resume:
+            raise TrainConfigError(f"--resume: {config} is not a chain recipe; only a chain's finished legs are kept")
         cfg = with_seed(load_config(config), seed)
         if show_config:
             print(cfg.to_yaml(), end="")
@@ -92,7 +96,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                       f"(hash {avg['hash']}, score {avg.get('eval_score')})")
 
     def _train_chain(config: Path, out: Path, *, device: str | None, seed: int | None, no_eval: bool,
-                     workers: int | None, fit_threads: int | None, json: bool, show_config: bool) -> None:
+                     workers: int | None, fit_threads: int | None, json: bool, show_config: bool,
+                     resume: bool) -> None:
         """`learn-hil train CHAIN`: every leg of a chain recipe (`learn_hil/train/chain.py`)."""
         from tqdm import tqdm
 
@@ -111,10 +116,15 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         bar = tqdm(total=sum(map(_iterations, legs)), desc="chain", unit="it", disable=json, dynamic_ncols=True)
 
         def progress(leg: int, event: str, record: dict) -> None:
+            if event == "kept":
+                bar.update(_iterations(legs[leg - 1]))
+                bar.write(f"[leg {leg}] kept from {out}: {record['hash']}")
+                return
             _show(bar, event, record, f"leg {leg} ")
 
         result = train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
-                             workers=default_workers() if workers is None else workers, fit_threads=fit_threads)
+                             workers=default_workers() if workers is None else workers, fit_threads=fit_threads,
+                             resume=resume)
         bar.close()
         if json:
             print_json(result)

@@ -11,7 +11,12 @@ legs bit for bit says so (`same_as_recipe`). The last leg's average is copied to
 
 With `carry_dataset: true` every later leg also starts with the DAgger dataset the leg before it ended with (its
 recent window and reservoir, labelled by the same expert), under its own `max_samples` and `reservoir_samples`: its
-first iterations then fit the earlier legs' samples too, not only their own. Such a leg cannot be rebuilt alone.
+first iterations then fit the earlier legs' samples too, not only their own. Such a leg cannot be rebuilt alone;
+the chain writes those samples to `out/dataset.npz` after every leg (about 290 MB at 1.1 M samples).
+
+`out/chain.json` is written after every leg. `learn-hil train CHAIN --out DIR --resume` keeps the legs it records
+as finished from the same resolved recipes (and carry_dataset), and trains the rest: a stopped chain goes on where it
+ended, and a chain given more legs trains only the new ones, bit for bit as in one go.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import dataclasses
 import json
 import shutil
 import time
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -77,46 +83,112 @@ def load_chain(path: str | Path) -> list[TrainConfig]:
     return legs
 
 
+DATASET_FILE = "dataset.npz"  # with carry_dataset: the samples the latest finished leg ended with
+
+
+def recipe_digest(cfg: TrainConfig) -> str:
+    """What a finished leg is checked against on `resume`: the crc32 of its resolved recipe."""
+    return f"{zlib.crc32(cfg.to_yaml().encode()):08x}"
+
+
+def _kept_legs(out: Path, legs: list[TrainConfig], carry: bool) -> list[dict]:
+    """`resume`: the records of out/chain.json's finished legs that are this chain's first legs (the same resolved
+    recipes, the same carry_dataset), each average still on disk with its recorded hash. Raises TrainConfigError."""
+    from learn_hil.policy.checkpoint import read_checkpoint
+
+    path = out / "chain.json"
+    if not path.is_file():
+        return []
+    done = json.loads(path.read_text())
+    if done.get("carry_dataset", False) != carry:
+        raise TrainConfigError(f"--resume: {path}: carry_dataset is {done.get('carry_dataset')}, this chain's is "
+                               f"{carry}; train it into another --out")
+    kept = []
+    for record, cfg in zip(done["legs"], legs, strict=False):
+        if record.get("recipe_digest") != recipe_digest(cfg):
+            raise TrainConfigError(f"--resume: {path}: leg {record['leg']} was trained from another recipe than "
+                                   f"{cfg.source_path}; train this chain into another --out")
+        average = Path(record["path"]) if record.get("path") else None
+        if average is None or not average.is_file() or read_checkpoint(average)["hash"] != record["hash"]:
+            raise TrainConfigError(f"--resume: {path}: leg {record['leg']}'s average {average} is missing or no "
+                                   f"longer hashes to {record['hash']}")
+        kept.append(record)
+    return kept
+
+
+def _carried_dataset(out: Path, leg: dict):
+    """`resume` with carry_dataset: the dataset the kept leg `leg` ended with. Raises TrainConfigError."""
+    from learn_hil.train.dagger import Dataset
+
+    path = out / DATASET_FILE
+    if not path.is_file():
+        raise TrainConfigError(f"--resume: {path}: not found; leg {leg['leg'] + 1} carries leg {leg['leg']}'s "
+                               "samples")
+    dataset, meta = Dataset.load(path)
+    if meta != {"leg": leg["leg"], "hash": leg["hash"]}:
+        raise TrainConfigError(f"--resume: {path}: holds the samples of leg {meta.get('leg')} ({meta.get('hash')}), "
+                               f"expected leg {leg['leg']}'s ({leg['hash']})")
+    return dataset
+
+
 def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = None,
                 progress: Callable[[int, str, dict], None] | None = None, evaluate: bool = True,
-                workers: int = 1, max_steps: int | None = None, fit_threads: int | None = None) -> dict:
-    """Train every leg of the chain recipe at `path` into out/leg<k>/; returns (and writes to out/chain.json)
-    the chain's summary. progress(leg, event, record) wraps `train`'s progress with the leg number."""
+                workers: int = 1, max_steps: int | None = None, fit_threads: int | None = None,
+                resume: bool = False) -> dict:
+    """Train every leg of the chain recipe at `path` into out/leg<k>/; returns (and writes to out/chain.json, after
+    every leg) the chain's summary. progress(leg, event, record) wraps `train`'s progress with the leg number, and
+    says `("kept", record)` of a leg `resume` keeps. `resume`: the legs out/chain.json records as finished from the
+    same recipes are kept, not trained again (with carry_dataset, the next leg starts with out/dataset.npz), so a
+    stopped chain, or one given more legs, goes on where it ended, bit for bit."""
     from learn_hil.train.trainer import train
 
     legs = load_chain(path)
     carry = read_chain(path).carry_dataset
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    records: list[dict] = []
+    records: list[dict] = _kept_legs(out, legs, carry) if resume else []
+    for record in records:
+        if progress is not None:
+            progress(record["leg"], "kept", record)
     t0 = time.perf_counter()
-    previous: dict | None = None
-    dataset = None  # with carry_dataset: the DAgger dataset the previous leg ended with
-    for k, cfg in enumerate(legs, start=1):
+    kept_minutes = sum(record["minutes"] for record in records)
+    previous: dict | None = records[-1] if records else None
+    # with carry_dataset: the DAgger dataset the previous leg ended with
+    dataset = _carried_dataset(out, previous) if carry and previous is not None and len(records) < len(legs) else None
+
+    def summary() -> dict:
+        return {"chain": str(path), "carry_dataset": carry, "legs": records,
+                "minutes": kept_minutes + (time.perf_counter() - t0) / 60.0}
+
+    for k, cfg in enumerate(legs[len(records):], start=len(records) + 1):
         named_hash = cfg.init_checkpoint_hash
+        digest = recipe_digest(cfg)
         if previous is not None:
             cfg = dataclasses.replace(cfg, init_checkpoint=str(Path(previous["path"]).resolve()),
                                       init_checkpoint_hash=None)
         t_leg = time.perf_counter()
         leg_progress = None if progress is None else (lambda event, record, k=k: progress(k, event, record))
-        summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
-                        workers=workers, max_steps=max_steps, fit_threads=fit_threads, dataset=dataset)
-        dataset = summary.pop("dataset") if carry else None
-        average = summary.get("average")
+        leg_summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
+                            workers=workers, max_steps=max_steps, fit_threads=fit_threads, dataset=dataset)
+        dataset = leg_summary.pop("dataset") if carry else None
+        average = leg_summary.get("average")
         if previous is not None:
             start = previous["hash"]
         else:
             start = "scratch" if cfg.init_checkpoint is None else str(cfg.init_checkpoint)
-        record = {"leg": k, "recipe": str(cfg.source_path), "seed": cfg.seed, "start": start,
-                  "recipe_start_hash": named_hash, "carried_samples": summary["carried_samples"],
+        record = {"leg": k, "recipe": str(cfg.source_path), "recipe_digest": digest, "seed": cfg.seed,
+                  "start": start, "recipe_start_hash": named_hash, "carried_samples": leg_summary["carried_samples"],
                   "hash": None if average is None else average["hash"],
-                  "path": None if average is None else average["path"],
+                  "path": None if average is None else str(Path(average["path"]).resolve()),
                   "minutes": (time.perf_counter() - t_leg) / 60.0}
         if previous is not None and named_hash is not None:
             record["same_as_recipe"] = previous["hash"] == named_hash
+        if dataset is not None and record["hash"] is not None:  # for a resumed chain (or one given more legs)
+            dataset.save(out / DATASET_FILE, leg=k, hash=record["hash"])
         records.append(record)
         previous = record
-    result = {"chain": str(path), "carry_dataset": carry, "legs": records, "minutes": (time.perf_counter() - t0) / 60.0}
+        (out / "chain.json").write_text(json.dumps(summary(), indent=1))
+    result = summary()
     if previous is not None and previous["path"] is not None:
         shutil.copyfile(previous["path"], out / "average.pt")
         result.update(average=str(out / "average.pt"), hash=previous["hash"])

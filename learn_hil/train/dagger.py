@@ -26,10 +26,12 @@ uniform reservoir of the evicted older ones.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -150,6 +152,35 @@ class Dataset:
         for obs, target in zip(self.obs, self.target, strict=True):
             out.add(obs, target)
         return out
+
+    def save(self, path: str | Path, **meta) -> None:
+        """Write every sample and the eviction state to the .npz at `path` (written whole, then renamed into place),
+        with `meta` (ints and strings: what the samples belong to) for `load` to return."""
+        path = Path(path)
+        has_res = self.res_obs is not None
+        empty = np.empty((0, 0), np.float32)
+        tmp = path.with_name(path.name + ".part")
+        with tmp.open("wb") as f:
+            np.savez(f, obs=np.concatenate(self.obs) if self.obs else empty,
+                     target=np.concatenate(self.target) if self.target else empty,
+                     chunks=np.array([len(o) for o in self.obs], np.int64),
+                     res_obs=self.res_obs if has_res else empty, res_target=self.res_target if has_res else empty,
+                     has_res=has_res, caps=np.array([self.max_samples, self.reservoir, self.seed, self.seen_evicted]),
+                     meta=np.array(json.dumps(meta)))
+        tmp.replace(path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> tuple[Dataset, dict]:
+        """The dataset `save` wrote to `path`, and its `meta`."""
+        with np.load(path, allow_pickle=False) as z:
+            max_samples, reservoir, seed, seen = (int(v) for v in z["caps"])
+            out = cls(max_samples, reservoir, seed=seed, seen_evicted=seen)
+            if len(z["chunks"]):
+                starts = np.cumsum(z["chunks"])[:-1]
+                out.obs, out.target = np.split(z["obs"], starts), np.split(z["target"], starts)
+            if bool(z["has_res"]):
+                out.res_obs, out.res_target = z["res_obs"], z["res_target"]
+            return out, json.loads(str(z["meta"]))
 
     @property
     def recent(self) -> int:

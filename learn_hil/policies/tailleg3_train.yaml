@@ -1,0 +1,4 @@
+# Leg 3 of carrytail_train.yaml: halfleg3_train.yaml with 2 fitting epochs instead of 5 (twenty-third session).
+base: halfleg3_train.yaml  # this recipe, with the keys below changed
+dagger:
+  epochs: 2
