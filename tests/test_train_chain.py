@@ -102,11 +102,12 @@ def test_a_stopped_carry_chain_resumes_where_it_ended_bit_for_bit(tmp_path):
     assert resumed["legs"][1]["carried_samples"] == whole["legs"][1]["carried_samples"] > 0
 
 
-def test_resume_refuses_a_run_of_another_recipe_or_a_lost_dataset(tmp_path):
+def test_resume_refuses_another_recipe_a_lost_dataset_or_a_lost_average(tmp_path):
     """resume keeps a leg only if it was trained from the same resolved recipe, with the same carry_dataset, its
     average still hashes as recorded, and (carrying) out/dataset.npz holds that leg's samples."""
     from learn_hil.train.chain import train_chain
     from learn_hil.train.config import TrainConfigError
+    from learn_hil.train.dagger import Dataset
 
     _write_legs(tmp_path)
     (tmp_path / "one.yaml").write_text("chain: [leg1.yaml]\ncarry_dataset: true\n")
@@ -120,8 +121,22 @@ def test_resume_refuses_a_run_of_another_recipe_or_a_lost_dataset(tmp_path):
     with pytest.raises(TrainConfigError, match="dataset.npz: not found"):
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
     (tmp_path / "dataset.npz").replace(tmp_path / "out" / "dataset.npz")
+    Dataset(10).save(tmp_path / "out" / "dataset.npz", leg=1, hash="0badcafe")
+    with pytest.raises(TrainConfigError, match="holds the samples of leg 1 \\(0badcafe\\)"):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    saved = (tmp_path / "out" / "chain.json").read_text()
+    record = json.loads(saved)
     (tmp_path / "leg1.yaml").write_text(TINY_DAGGER.format(seed=5))
     with pytest.raises(TrainConfigError, match="leg 1 was trained from another recipe"):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    del record["legs"][0]["recipe_digest"]
+    (tmp_path / "out" / "chain.json").write_text(json.dumps(record))
+    with pytest.raises(TrainConfigError, match="leg 1 has no recipe_digest"):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    (tmp_path / "out" / "chain.json").write_text(saved)
+    (tmp_path / "leg1.yaml").write_text(TINY_DAGGER.format(seed=3))
+    (tmp_path / "out" / "leg1" / "average.pt").unlink()
+    with pytest.raises(TrainConfigError, match="leg 1's average .* is missing or no longer hashes to"):
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
 
 

@@ -105,7 +105,10 @@ def _kept_legs(out: Path, legs: list[TrainConfig], carry: bool) -> list[dict]:
                                f"{carry}; train it into another --out")
     kept = []
     for record, cfg in zip(done["legs"], legs, strict=False):
-        if record.get("recipe_digest") != recipe_digest(cfg):
+        if "recipe_digest" not in record:
+            raise TrainConfigError(f"--resume: {path}: leg {record['leg']} has no recipe_digest (written before "
+                                   "--resume existed), so it cannot be checked; train this chain into another --out")
+        if record["recipe_digest"] != recipe_digest(cfg):
             raise TrainConfigError(f"--resume: {path}: leg {record['leg']} was trained from another recipe than "
                                    f"{cfg.source_path}; train this chain into another --out")
         average = Path(record["path"]) if record.get("path") else None
