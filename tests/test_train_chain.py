@@ -74,13 +74,15 @@ def test_a_chain_that_carries_the_dataset_starts_each_later_leg_with_the_samples
 
 def test_a_stopped_carry_chain_resumes_where_it_ended_bit_for_bit(tmp_path):
     """A carry chain stopped in leg 2 and run again with resume keeps leg 1 (not trained again: its files are
-    untouched), starts leg 2 with the samples leg 1 ended with (out/dataset.npz) and ends at the same hash as the
+    untouched), starts leg 2 with the samples leg 1 ended with (out/leg1/dataset.npz) and ends at the same hash as the
     chain run in one go; chain.json is written after every leg."""
     from learn_hil.train.chain import train_chain
 
     _write_legs(tmp_path)
     (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
     whole = train_chain(tmp_path / "chain.yaml", tmp_path / "whole", evaluate=False, max_steps=30)
+    assert (tmp_path / "whole" / "leg2" / "dataset.npz").is_file()  # only the latest leg's samples stay
+    assert not (tmp_path / "whole" / "leg1" / "dataset.npz").exists()
 
     def stop_in_leg_2(leg, event, record):
         if leg == 2:
@@ -90,10 +92,11 @@ def test_a_stopped_carry_chain_resumes_where_it_ended_bit_for_bit(tmp_path):
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, progress=stop_in_leg_2)
     stopped = json.loads((tmp_path / "out" / "chain.json").read_text())
     assert [leg["hash"] for leg in stopped["legs"]] == [whole["legs"][0]["hash"]] and "hash" not in stopped
-    leg1_file = tmp_path / "out" / "leg1" / "average.pt"
+    (tmp_path / "out").rename(tmp_path / "moved")  # a run directory may move between the two
+    leg1_file = tmp_path / "moved" / "leg1" / "average.pt"
     written = leg1_file.stat().st_mtime_ns
     events = []
-    resumed = train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True,
+    resumed = train_chain(tmp_path / "chain.yaml", tmp_path / "moved", evaluate=False, max_steps=30, resume=True,
                           progress=lambda leg, event, record: events.append((leg, event)))
     assert events[0] == (1, "kept") and all(leg == 2 for leg, event in events[1:])
     assert leg1_file.stat().st_mtime_ns == written
@@ -104,7 +107,7 @@ def test_a_stopped_carry_chain_resumes_where_it_ended_bit_for_bit(tmp_path):
 
 def test_resume_refuses_another_recipe_a_lost_dataset_or_a_lost_average(tmp_path):
     """resume keeps a leg only if it was trained from the same resolved recipe, with the same carry_dataset, its
-    average still hashes as recorded, and (carrying) out/dataset.npz holds that leg's samples."""
+    average still hashes as recorded, and (carrying) its dataset.npz holds its samples."""
     from learn_hil.train.chain import train_chain
     from learn_hil.train.config import TrainConfigError
     from learn_hil.train.dagger import Dataset
@@ -116,12 +119,12 @@ def test_resume_refuses_another_recipe_a_lost_dataset_or_a_lost_average(tmp_path
     (tmp_path / "plain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\n")
     with pytest.raises(TrainConfigError, match="carry_dataset is True"):
         train_chain(tmp_path / "plain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
-    (tmp_path / "dataset.npz").write_bytes((tmp_path / "out" / "dataset.npz").read_bytes())
-    (tmp_path / "out" / "dataset.npz").unlink()
+    (tmp_path / "dataset.npz").write_bytes((tmp_path / "out" / "leg1" / "dataset.npz").read_bytes())
+    (tmp_path / "out" / "leg1" / "dataset.npz").unlink()
     with pytest.raises(TrainConfigError, match="dataset.npz: not found"):
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
-    (tmp_path / "dataset.npz").replace(tmp_path / "out" / "dataset.npz")
-    Dataset(10).save(tmp_path / "out" / "dataset.npz", leg=1, hash="0badcafe")
+    (tmp_path / "dataset.npz").replace(tmp_path / "out" / "leg1" / "dataset.npz")
+    Dataset(10).save(tmp_path / "out" / "leg1" / "dataset.npz", leg=1, hash="0badcafe")
     with pytest.raises(TrainConfigError, match="holds the samples of leg 1 \\(0badcafe\\)"):
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
     saved = (tmp_path / "out" / "chain.json").read_text()

@@ -12,7 +12,8 @@ legs bit for bit says so (`same_as_recipe`). The last leg's average is copied to
 With `carry_dataset: true` every later leg also starts with the DAgger dataset the leg before it ended with (its
 recent window and reservoir, labelled by the same expert), under its own `max_samples` and `reservoir_samples`: its
 first iterations then fit the earlier legs' samples too, not only their own. Such a leg cannot be rebuilt alone;
-the chain writes those samples to `out/dataset.npz` after every leg (about 290 MB at 1.1 M samples).
+the chain writes those samples to `out/leg<k>/dataset.npz` after every leg, keeping only the latest leg's (about
+290 MB at 1.1 M samples).
 
 `out/chain.json` is written after every leg. `learn-hil train CHAIN --out DIR --resume` keeps the legs it records
 as finished from the same resolved recipes (and carry_dataset), and trains the rest: a stopped chain goes on where it
@@ -83,7 +84,7 @@ def load_chain(path: str | Path) -> list[TrainConfig]:
     return legs
 
 
-DATASET_FILE = "dataset.npz"  # with carry_dataset: the samples the latest finished leg ended with
+DATASET_FILE = "dataset.npz"  # with carry_dataset, out/leg<k>/dataset.npz: the samples the latest leg ended with
 
 
 def recipe_digest(cfg: TrainConfig) -> str:
@@ -111,11 +112,11 @@ def _kept_legs(out: Path, legs: list[TrainConfig], carry: bool) -> list[dict]:
         if record["recipe_digest"] != recipe_digest(cfg):
             raise TrainConfigError(f"--resume: {path}: leg {record['leg']} was trained from another recipe than "
                                    f"{cfg.source_path}; train this chain into another --out")
-        average = Path(record["path"]) if record.get("path") else None
-        if average is None or not average.is_file() or read_checkpoint(average)["hash"] != record["hash"]:
+        average = out / f"leg{record['leg']}" / "average.pt"
+        if record.get("hash") is None or not average.is_file() or read_checkpoint(average)["hash"] != record["hash"]:
             raise TrainConfigError(f"--resume: {path}: leg {record['leg']}'s average {average} is missing or no "
                                    f"longer hashes to {record['hash']}")
-        kept.append(record)
+        kept.append(record | {"path": str(average.resolve())})  # where it is now (DIR may have moved)
     return kept
 
 
@@ -123,7 +124,7 @@ def _carried_dataset(out: Path, leg: dict):
     """`resume` with carry_dataset: the dataset the kept leg `leg` ended with. Raises TrainConfigError."""
     from learn_hil.train.dagger import Dataset
 
-    path = out / DATASET_FILE
+    path = out / f"leg{leg['leg']}" / DATASET_FILE
     if not path.is_file():
         raise TrainConfigError(f"--resume: {path}: not found; leg {leg['leg'] + 1} carries leg {leg['leg']}'s "
                                "samples")
@@ -141,8 +142,8 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     """Train every leg of the chain recipe at `path` into out/leg<k>/; returns (and writes to out/chain.json, after
     every leg) the chain's summary. progress(leg, event, record) wraps `train`'s progress with the leg number, and
     says `("kept", record)` of a leg `resume` keeps. `resume`: the legs out/chain.json records as finished from the
-    same recipes are kept, not trained again (with carry_dataset, the next leg starts with out/dataset.npz), so a
-    stopped chain, or one given more legs, goes on where it ended, bit for bit."""
+    same recipes are kept, not trained again (with carry_dataset, the next leg starts with the last kept leg's
+    dataset.npz), so a stopped chain, or one given more legs, goes on where it ended, bit for bit."""
     from learn_hil.train.trainer import train
 
     legs = load_chain(path)
@@ -187,10 +188,12 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
         if previous is not None and named_hash is not None:
             record["same_as_recipe"] = previous["hash"] == named_hash
         if dataset is not None and record["hash"] is not None:  # for a resumed chain (or one given more legs)
-            dataset.save(out / DATASET_FILE, leg=k, hash=record["hash"])
+            dataset.save(out / f"leg{k}" / DATASET_FILE, leg=k, hash=record["hash"])
         records.append(record)
-        previous = record
         (out / "chain.json").write_text(json.dumps(summary(), indent=1))
+        if previous is not None:  # only the latest leg's samples are kept (about 290 MB at 1.1 M samples)
+            (out / f"leg{previous['leg']}" / DATASET_FILE).unlink(missing_ok=True)
+        previous = record
     result = summary()
     if previous is not None and previous["path"] is not None:
         shutil.copyfile(previous["path"], out / "average.pt")
