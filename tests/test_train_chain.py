@@ -274,6 +274,28 @@ def test_cli_resume_keeps_a_finished_chain_and_refuses_a_plain_recipe(tmp_path, 
     assert f"[leg 1] kept from {tmp_path / 'out'}: {first['legs'][0]['hash']}" in out
     assert f"[leg 2] kept from {tmp_path / 'out'}: {first['hash']}" in out and "dagger" not in out
     assert json.loads((tmp_path / "out" / "chain.json").read_text())["legs"] == first["legs"]
+    real = chain.train_chain
+
+    def stopped_in(stop_leg):
+        def run(*args, progress, **kwargs):
+            def stop(leg, event, record):
+                if leg == stop_leg:
+                    raise KeyboardInterrupt
+                progress(leg, event, record)
+            return real(*args, progress=stop, **kwargs)
+        return run
+
+    monkeypatch.setattr(chain, "train_chain", stopped_in(2))
+    with pytest.raises(SystemExit) as exc:
+        main(args[:3] + [str(tmp_path / "again")] + args[4:])
+    assert exc.value.code == 130
+    assert (f"interrupted in leg 2; `learn-hil train {tmp_path / 'chain.yaml'} --out {tmp_path / 'again'} --resume`"
+            in capsys.readouterr().err)
+    monkeypatch.setattr(chain, "train_chain", stopped_in(1))  # a new run into out: the finished chain's record goes
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    assert exc.value.code == 130 and "interrupted in leg 1;" in capsys.readouterr().err
+    assert not (tmp_path / "out" / "chain.json").exists()
     with pytest.raises(SystemExit) as exc:
         main(["train", str(tmp_path / "leg1.yaml"), "--out", str(tmp_path / "plain"), "--resume"])
     assert exc.value.code == 2 and "--resume: " in capsys.readouterr().err

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json as json_lib
+import sys
 from pathlib import Path
 
 import typer
@@ -122,9 +124,17 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                 return
             _show(bar, event, record, f"leg {leg} ")
 
-        result = train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
-                             workers=default_workers() if workers is None else workers, fit_threads=fit_threads,
-                             resume=resume)
+        try:
+            result = train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
+                                 workers=default_workers() if workers is None else workers, fit_threads=fit_threads,
+                                 resume=resume)
+        except KeyboardInterrupt:
+            bar.close()
+            done = out / "chain.json"  # written after every leg
+            leg = len(json_lib.loads(done.read_text())["legs"]) + 1 if done.is_file() else 1
+            print(f"learn-hil: interrupted in leg {leg}; `learn-hil train {config} --out {out} --resume` keeps the "
+                  "legs before it and goes on", file=sys.stderr)
+            raise typer.Exit(130) from None
         bar.close()
         if json:
             print_json(result)

@@ -151,6 +151,8 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     records: list[dict] = _kept_legs(out, legs, carry) if resume else []
+    if not resume:
+        (out / "chain.json").unlink(missing_ok=True)  # an earlier run's: its legs are trained again
     for record in records:
         if progress is not None:
             progress(record["leg"], "kept", record)
