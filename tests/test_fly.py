@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+import re
 import threading
 import time
 from pathlib import Path
@@ -217,7 +218,8 @@ def test_phases_are_timed_on_the_drones_clocks_in_slow_motion(tmp_path, capsys):
     t = {e.text.split(":")[0]: e.t_s for e in rec.events}
     held_s = t["landing all drones"] - t["trajectories started"]
     assert held_s == pytest.approx(traj_s + 0.5, abs=0.25), (held_s, traj_s)
-    assert any("clocks run at 0.4" in e.text for e in rec.events), [e.text for e in rec.events]
+    rates = [float(m.group(1)) for e in rec.events if (m := re.search(r"clocks run at ([0-9.]+)x", e.text))]
+    assert len(rates) == 1 and rates[0] == pytest.approx(0.4, abs=0.05), [e.text for e in rec.events]
     a = analyze_recording(rec)
     assert a["per_drone"]["1"]["arrived"] and a["per_drone"]["1"]["final_error_m"] < 0.1, a["per_drone"]
     assert summary.drones[0].status == "landed" and summary.drones[0].landing_error_xy_m < 0.1
