@@ -143,6 +143,79 @@ def test_resume_refuses_another_recipe_a_lost_dataset_or_a_lost_average(tmp_path
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
 
 
+def test_a_chain_that_carries_the_optimizer_goes_on_with_the_adam_state_the_leg_before_ended_with(tmp_path):
+    """With carry_optimizer, leg 2's Adam takes up leg 1's step count and moments (its final step count is leg 1's
+    plus its own minibatches, counted from curves.csv), so leg 2 ends elsewhere than without it; a carry chain
+    stopped in leg 2 resumes from leg 1's optimizer.pt bit for bit, and refuses a lost or foreign one."""
+    import csv
+    import math
+
+    import torch
+
+    from learn_hil.train.chain import train_chain
+    from learn_hil.train.config import TrainConfigError
+
+    def steps(out, leg):  # minibatches of 128 (TINY_DAGGER), one epoch an iteration
+        rows = csv.DictReader((tmp_path / out / leg / "curves.csv").open())
+        return sum(math.ceil(int(row["dataset"]) / 128) for row in rows)
+
+    def adam_step(out, leg):
+        saved = torch.load(tmp_path / out / leg / "optimizer.pt", weights_only=True)
+        assert saved["leg"] == int(leg[-1])
+        return {float(s["step"]) for s in saved["state"]["state"].values()}
+
+    _write_legs(tmp_path)
+    plain = train_chain(tmp_path / "chain.yaml", tmp_path / "plain", evaluate=False, max_steps=30)
+    assert not (tmp_path / "plain" / "leg1" / "optimizer.pt").exists()
+    (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_optimizer: true\n")
+    whole = train_chain(tmp_path / "chain.yaml", tmp_path / "whole", evaluate=False, max_steps=30)
+    assert whole["carry_optimizer"] is True and whole["legs"][0]["hash"] == plain["legs"][0]["hash"]
+    assert [leg["carried_optimizer"] for leg in whole["legs"]] == [False, True]
+    assert adam_step("whole", "leg1") == {steps("whole", "leg1")}
+    assert adam_step("whole", "leg2") == {steps("whole", "leg1") + steps("whole", "leg2")}
+    assert whole["legs"][1]["hash"] != plain["legs"][1]["hash"]
+
+    def stop_in_leg_2(leg, event, record):
+        if leg == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, progress=stop_in_leg_2)
+    (tmp_path / "plain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\n")
+    with pytest.raises(TrainConfigError, match="carry_optimizer is True, this chain's is False"):
+        train_chain(tmp_path / "plain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    kept = tmp_path / "out" / "leg1" / "optimizer.pt"
+    kept.rename(tmp_path / "optimizer.pt")
+    with pytest.raises(TrainConfigError, match="optimizer.pt: not found; leg 2 carries leg 1's optimiser state"):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    (tmp_path / "whole" / "leg2" / "optimizer.pt").replace(kept)  # another leg's
+    with pytest.raises(TrainConfigError, match="holds the optimiser of leg 2"):
+        train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    (tmp_path / "optimizer.pt").replace(kept)
+    resumed = train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    assert [leg["hash"] for leg in resumed["legs"]] == [leg["hash"] for leg in whole["legs"]]
+
+
+def test_a_carried_optimizer_keeps_the_moments_and_takes_the_new_recipes_weight_decay():
+    import torch
+
+    from learn_hil.policy.checkpoint import fresh_actor
+    from learn_hil.train.config import DaggerConfig
+    from learn_hil.train.dagger import carried_optimizer
+
+    actor = fresh_actor(seed=1, hidden=8)
+    before = torch.optim.Adam(actor.parameters(), lr=1e-3, weight_decay=0.0)
+    actor(torch.ones(3, 62))[0].sum().backward()
+    before.step()
+    after = carried_optimizer(fresh_actor(seed=2, hidden=8), before.state_dict(), DaggerConfig(weight_decay=1e-4))
+    assert after.param_groups[0]["weight_decay"] == 1e-4
+    got, want = after.state_dict()["state"], before.state_dict()["state"]
+    assert got.keys() == want.keys() and len(got) > 0
+    for k in want:
+        assert float(got[k]["step"]) == 1.0 and torch.equal(got[k]["exp_avg"], want[k]["exp_avg"])
+        assert torch.equal(got[k]["exp_avg_sq"], want[k]["exp_avg_sq"]) and want[k]["exp_avg_sq"].abs().sum() > 0
+
+
 def test_a_saved_dataset_loads_back_the_same_samples_and_eviction_state(tmp_path):
     from learn_hil.train.dagger import Dataset
 
@@ -209,6 +282,7 @@ def test_the_committed_from_scratch_chain_names_the_committed_legs():
     ("chain: [leg1.yaml]\nseed: 3\n", None, "seed: a chain recipe holds only `chain:`"),
     ("chain: []\n", None, "chain: expected a non-empty list"),
     ("chain: [leg1.yaml]\ncarry_dataset: 1\n", None, "carry_dataset: expected true or false, got 1"),
+    ("chain: [leg1.yaml]\ncarry_optimizer: yes please\n", None, "carry_optimizer: expected true or false, got"),
     ("chain: [nope.yaml]\n", None, "leg 1 nope.yaml not found"),
     ("chain: [leg1.yaml, leg1.yaml]\n", "seed: 3\ndagger: {iterations: 2}\n", "dagger.average_from: leg 1 of"),
 ])
@@ -244,7 +318,7 @@ def test_cli_trains_a_chain_and_reports_each_leg(tmp_path, capsys, monkeypatch):
     from learn_hil.cli import main
 
     _write_legs(tmp_path, leg2_hash="0badcafe")
-    (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
+    (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\ncarry_optimizer: true\n")
     monkeypatch.setattr(chain, "train_chain", functools.partial(chain.train_chain, max_steps=30))  # short flights
     main(["train", str(tmp_path / "chain.yaml"), "--out", str(tmp_path / "out"), "--no-eval", "--workers", "1"])
     out = capsys.readouterr().out
@@ -252,7 +326,7 @@ def test_cli_trains_a_chain_and_reports_each_leg(tmp_path, capsys, monkeypatch):
     assert legs[1]["carried_samples"] > 0
     assert f"leg 1 leg1.yaml: from scratch -> {legs[0]['hash']}" in out
     assert (f"leg 2 leg2.yaml: from {legs[0]['hash']} (its recipe names 0badcafe) with {legs[1]['carried_samples']} "
-            f"carried samples -> {legs[1]['hash']}") in out
+            f"carried samples and the carried optimiser -> {legs[1]['hash']}") in out
     assert f"(hash {legs[1]['hash']})" in out
 
 

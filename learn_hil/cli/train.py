@@ -142,7 +142,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         for leg in result["legs"]:
             same = {True: " (the recipe's warm start, bit for bit)", False: f" (its recipe names "
                     f"{leg['recipe_start_hash']})"}.get(leg.get("same_as_recipe"), "")
-            carried = f" with {leg['carried_samples']} carried samples" if leg["carried_samples"] else ""
+            carried = [f"{leg['carried_samples']} carried samples"] if leg["carried_samples"] else []
+            carried += ["the carried optimiser"] if leg.get("carried_optimizer") else []
+            carried = f" with {' and '.join(carried)}" if carried else ""
             print(f"leg {leg['leg']} {Path(leg['recipe']).name}: from {leg['start']}{same}{carried} -> {leg['hash']} "
                   f"in {leg['minutes']:.1f} min")
         print(f"done in {result['minutes']:.1f} min -> {result.get('average')} (hash {result.get('hash')})")

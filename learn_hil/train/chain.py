@@ -15,6 +15,10 @@ first iterations then fit the earlier legs' samples too, not only their own. Suc
 the chain writes those samples to `out/leg<k>/dataset.npz` after every leg, keeping only the latest leg's (about
 290 MB at 1.1 M samples).
 
+With `carry_optimizer: true` every later leg also starts its Adam optimiser from the state (the moment estimates and
+step count) the leg before ended with, instead of afresh, under its own learning rate schedule and weight decay. The
+chain writes that state to `out/leg<k>/optimizer.pt` (about 100 KB) after every leg.
+
 `out/chain.json` is written after every leg. `learn-hil train CHAIN --out DIR --resume` keeps the legs it records
 as finished from the same resolved recipes (and carry_dataset), and trains the rest: a stopped chain goes on where it
 ended, and a chain given more legs trains only the new ones, bit for bit as in one go.
@@ -38,6 +42,10 @@ from learn_hil.train.config import TrainConfig, TrainConfigError, load_config
 class ChainRecipe:
     legs: list[Path]  # the leg recipe files, in order
     carry_dataset: bool = False  # every later leg starts with the previous leg's DAgger dataset
+    carry_optimizer: bool = False  # every later leg starts with the previous leg's Adam state
+
+
+CARRY_KEYS = ("carry_dataset", "carry_optimizer")  # a chain recipe's switches, besides `chain:`
 
 
 def read_chain(path: str | Path) -> ChainRecipe | None:
@@ -53,17 +61,17 @@ def read_chain(path: str | Path) -> ChainRecipe | None:
         return None  # load_config reports the syntax error
     if not isinstance(data, dict) or "chain" not in data:
         return None
-    extra = sorted(set(data) - {"chain", "carry_dataset"})
+    extra = sorted(set(data) - {"chain", *CARRY_KEYS})
     if extra:
-        raise TrainConfigError(f"{path}: {extra[0]}: a chain recipe holds only `chain:` (a list of leg recipes) and "
-                               "`carry_dataset:`; set the key in a leg's recipe")
-    carry = data.get("carry_dataset", False)
-    if not isinstance(carry, bool):
-        raise TrainConfigError(f"{path}: carry_dataset: expected true or false, got {carry!r}")
+        raise TrainConfigError(f"{path}: {extra[0]}: a chain recipe holds only `chain:` (a list of leg recipes), "
+                               "`carry_dataset:` and `carry_optimizer:`; set the key in a leg's recipe")
+    for key in CARRY_KEYS:
+        if not isinstance(data.get(key, False), bool):
+            raise TrainConfigError(f"{path}: {key}: expected true or false, got {data[key]!r}")
     legs = data["chain"]
     if not isinstance(legs, list) or not legs or not all(isinstance(x, str) and x for x in legs):
         raise TrainConfigError(f"{path}: chain: expected a non-empty list of leg recipe files, got {legs!r}")
-    return ChainRecipe([path.parent / leg for leg in legs], carry)
+    return ChainRecipe([path.parent / leg for leg in legs], **{key: data.get(key, False) for key in CARRY_KEYS})
 
 
 def load_chain(path: str | Path) -> list[TrainConfig]:
@@ -85,6 +93,7 @@ def load_chain(path: str | Path) -> list[TrainConfig]:
 
 
 DATASET_FILE = "dataset.npz"  # with carry_dataset, out/leg<k>/dataset.npz: the samples the latest leg ended with
+OPTIMIZER_FILE = "optimizer.pt"  # with carry_optimizer, out/leg<k>/optimizer.pt: the Adam state leg k ended with
 
 
 def recipe_digest(cfg: TrainConfig) -> str:
@@ -92,18 +101,20 @@ def recipe_digest(cfg: TrainConfig) -> str:
     return f"{zlib.crc32(cfg.to_yaml().encode()):08x}"
 
 
-def _kept_legs(out: Path, legs: list[TrainConfig], carry: bool) -> list[dict]:
+def _kept_legs(out: Path, legs: list[TrainConfig], recipe: ChainRecipe) -> list[dict]:
     """`resume`: the records of out/chain.json's finished legs that are this chain's first legs (the same resolved
-    recipes, the same carry_dataset), each average still on disk with its recorded hash. Raises TrainConfigError."""
+    recipes, the same carry_dataset and carry_optimizer), each average still on disk with its recorded hash. Raises
+    TrainConfigError."""
     from learn_hil.policy.checkpoint import read_checkpoint
 
     path = out / "chain.json"
     if not path.is_file():
         return []
     done = json.loads(path.read_text())
-    if done.get("carry_dataset", False) != carry:
-        raise TrainConfigError(f"--resume: {path}: carry_dataset is {done.get('carry_dataset')}, this chain's is "
-                               f"{carry}; train it into another --out")
+    for key in CARRY_KEYS:
+        if done.get(key, False) != getattr(recipe, key):
+            raise TrainConfigError(f"--resume: {path}: {key} is {done.get(key, False)}, this chain's is "
+                                   f"{getattr(recipe, key)}; train it into another --out")
     kept = []
     for record, cfg in zip(done["legs"], legs, strict=False):
         if "recipe_digest" not in record:
@@ -135,6 +146,31 @@ def _carried_dataset(out: Path, leg: dict):
     return dataset
 
 
+def _save_optimizer(path: Path, state: dict, *, leg: int, hash: str) -> None:
+    """`state` (an optimiser's state_dict) to `path` with the leg and average it belongs to; written whole or not
+    at all."""
+    import torch
+
+    part = path.with_name(path.name + ".part")
+    torch.save({"leg": leg, "hash": hash, "state": state}, part)
+    part.replace(path)
+
+
+def _carried_optimizer(out: Path, leg: dict) -> dict:
+    """`resume` with carry_optimizer: the optimiser state the kept leg `leg` ended with. Raises TrainConfigError."""
+    import torch
+
+    path = out / f"leg{leg['leg']}" / OPTIMIZER_FILE
+    if not path.is_file():
+        raise TrainConfigError(f"--resume: {path}: not found; leg {leg['leg'] + 1} carries leg {leg['leg']}'s "
+                               "optimiser state")
+    saved = torch.load(path, map_location="cpu", weights_only=True)
+    if (saved.get("leg"), saved.get("hash")) != (leg["leg"], leg["hash"]):
+        raise TrainConfigError(f"--resume: {path}: holds the optimiser of leg {saved.get('leg')} ({saved.get('hash')})"
+                               f", expected leg {leg['leg']}'s ({leg['hash']})")
+    return saved["state"]
+
+
 def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = None,
                 progress: Callable[[int, str, dict], None] | None = None, evaluate: bool = True,
                 workers: int = 1, max_steps: int | None = None, fit_threads: int | None = None,
@@ -143,14 +179,16 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     every leg) the chain's summary. progress(leg, event, record) wraps `train`'s progress with the leg number, and
     says `("kept", record)` of a leg `resume` keeps. `resume`: the legs out/chain.json records as finished from the
     same recipes are kept, not trained again (with carry_dataset, the next leg starts with the last kept leg's
-    dataset.npz), so a stopped chain, or one given more legs, goes on where it ended, bit for bit."""
+    dataset.npz, and with carry_optimizer its optimizer.pt), so a stopped chain, or one given more legs, goes on where
+    it ended, bit for bit."""
     from learn_hil.train.trainer import train
 
     legs = load_chain(path)
-    carry = read_chain(path).carry_dataset
+    recipe = read_chain(path)
+    carry, carry_opt = recipe.carry_dataset, recipe.carry_optimizer
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    records: list[dict] = _kept_legs(out, legs, carry) if resume else []
+    records: list[dict] = _kept_legs(out, legs, recipe) if resume else []
     if not resume:
         (out / "chain.json").unlink(missing_ok=True)  # an earlier run's: its legs are trained again
     for record in records:
@@ -160,10 +198,13 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     kept_minutes = sum(record["minutes"] for record in records)
     previous: dict | None = records[-1] if records else None
     # with carry_dataset: the DAgger dataset the previous leg ended with
-    dataset = _carried_dataset(out, previous) if carry and previous is not None and len(records) < len(legs) else None
+    more = previous is not None and len(records) < len(legs)
+    dataset = _carried_dataset(out, previous) if carry and more else None
+    # with carry_optimizer: the Adam state the previous leg ended with
+    optimizer_state = _carried_optimizer(out, previous) if carry_opt and more else None
 
     def summary() -> dict:
-        return {"chain": str(path), "carry_dataset": carry, "legs": records,
+        return {"chain": str(path), "carry_dataset": carry, "carry_optimizer": carry_opt, "legs": records,
                 "minutes": kept_minutes + (time.perf_counter() - t0) / 60.0}
 
     for k, cfg in enumerate(legs[len(records):], start=len(records) + 1):
@@ -172,11 +213,14 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
         if previous is not None:
             cfg = dataclasses.replace(cfg, init_checkpoint=str(Path(previous["path"]).resolve()),
                                       init_checkpoint_hash=None)
+        carried_optimizer = optimizer_state is not None
         t_leg = time.perf_counter()
         leg_progress = None if progress is None else (lambda event, record, k=k: progress(k, event, record))
         leg_summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
-                            workers=workers, max_steps=max_steps, fit_threads=fit_threads, dataset=dataset)
+                            workers=workers, max_steps=max_steps, fit_threads=fit_threads, dataset=dataset,
+                            optimizer_state=optimizer_state)
         dataset = leg_summary.pop("dataset") if carry else None
+        optimizer_state = leg_summary.pop("optimizer_state") if carry_opt else None
         average = leg_summary.get("average")
         if previous is not None:
             start = previous["hash"]
@@ -184,6 +228,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
             start = "scratch" if cfg.init_checkpoint is None else str(cfg.init_checkpoint)
         record = {"leg": k, "recipe": str(cfg.source_path), "recipe_digest": digest, "seed": cfg.seed,
                   "start": start, "recipe_start_hash": named_hash, "carried_samples": leg_summary["carried_samples"],
+                  "carried_optimizer": carried_optimizer,
                   "hash": None if average is None else average["hash"],
                   "path": None if average is None else str(Path(average["path"]).resolve()),
                   "minutes": (time.perf_counter() - t_leg) / 60.0}
@@ -191,6 +236,8 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
             record["same_as_recipe"] = previous["hash"] == named_hash
         if dataset is not None and record["hash"] is not None:  # for a resumed chain (or one given more legs)
             dataset.save(out / f"leg{k}" / DATASET_FILE, leg=k, hash=record["hash"])
+        if optimizer_state is not None and record["hash"] is not None:
+            _save_optimizer(out / f"leg{k}" / OPTIMIZER_FILE, optimizer_state, leg=k, hash=record["hash"])
         records.append(record)
         (out / "chain.json").write_text(json.dumps(summary(), indent=1))
         if previous is not None:  # only the latest leg's samples are kept (about 290 MB at 1.1 M samples)

@@ -306,15 +306,18 @@ def rollout_kwargs(cfg: TrainConfig) -> tuple[dict, dict]:
 def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Callable[[dict], None] | None = None,
                on_batch: Callable[[dict], None] | None = None, max_steps: int | None = None,
                warm: bool = False, on_epoch: Callable[[int, int], None] | None = None, pool=None,
-               fit_threads: int = FIT_THREADS, dataset: Dataset | None = None) -> dict:
+               fit_threads: int = FIT_THREADS, dataset: Dataset | None = None,
+               optimizer_state: dict | None = None) -> dict:
     """Stage 1. `on_iteration(record)` is called after each iteration (checkpointing, evaluation,
     curves), `on_epoch(iteration, epoch)` after each fitting epoch; `max_steps` caps the control steps
     of each rollout (tests). `warm`: the actor is a warm start whose normalisation stays frozen; from
     scratch it follows the data until iteration `dagger.average_from` (when set), then stays. `pool`
     (`rollout.rollout_pool`): the iteration's rollout batches fly there in parallel, with the same samples.
     `fit_threads`: torch threads of the fitting step. `dataset`: start with those samples (`Dataset.carried`).
-    Returns a summary (with the aggregate `dataset`, and `carried_samples`: how many of `dataset`'s samples it
-    started with, under this recipe's caps)."""
+    `optimizer_state`: start the Adam optimiser from this state (a chain's `carry_optimizer`: the moments the leg
+    before ended with) instead of afresh; the recipe's learning rate and weight decay still apply.
+    Returns a summary (with the aggregate `dataset`, `carried_samples`: how many of `dataset`'s samples it
+    started with, under this recipe's caps, and `optimizer_state`: the optimiser's state at the end)."""
     from learn_hil.policy.normalization import RunningNormalizer
     d = cfg.dagger
     rng = np.random.default_rng(cfg.seed)
@@ -325,7 +328,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
     carried_samples = len(data)
     normalizer = RunningNormalizer(layout.OBS_DIM)
     plan_kw, fly_kw = rollout_kwargs(cfg)
-    optimizer = None
+    optimizer = None if optimizer_state is None else carried_optimizer(actor, optimizer_state, d)
     history = []
     t_start = time.perf_counter()
     for it in range(d.iterations):
@@ -383,4 +386,17 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         if on_iteration is not None:
             on_iteration(record)
     return {"history": history, "normalizer": normalizer.state_dict(), "samples": len(data), "dataset": data,
-            "carried_samples": carried_samples}
+            "carried_samples": carried_samples,
+            "optimizer_state": None if optimizer is None else optimizer.state_dict()}
+
+
+def carried_optimizer(actor, state: dict, d):
+    """An Adam optimiser over `actor`'s parameters holding `state` (another run's `optimizer.state_dict()` over the
+    same architecture), with this recipe's (`d`: the dagger section) weight decay; `fit` sets the learning rate."""
+    import torch
+
+    optimizer = torch.optim.Adam(actor.parameters(), lr=d.lr, weight_decay=d.weight_decay)
+    optimizer.load_state_dict(state)
+    for group in optimizer.param_groups:
+        group["weight_decay"] = d.weight_decay
+    return optimizer

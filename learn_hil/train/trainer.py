@@ -60,10 +60,13 @@ def flat_eval(result: dict) -> dict:
 
 def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
           progress: Callable[[str, dict], None] | None = None, max_steps: int | None = None,
-          evaluate: bool = True, workers: int = 1, fit_threads: int | None = None, dataset=None) -> dict:
+          evaluate: bool = True, workers: int = 1, fit_threads: int | None = None, dataset=None,
+          optimizer_state: dict | None = None) -> dict:
     """Run the configured stages; returns the summary dict (also written to out/summary.json, all but its
-    `dataset`: the DAgger aggregate the run ended with). `dataset` (`dagger.Dataset`): start with those samples
-    (a chain's `carry_dataset`); summary["carried_samples"] says how many it kept under this recipe's caps.
+    `dataset`, the DAgger aggregate the run ended with, and `optimizer_state`, its optimiser's state at the end).
+    `dataset` (`dagger.Dataset`): start with those samples (a chain's `carry_dataset`); summary["carried_samples"]
+    says how many it kept under this recipe's caps. `optimizer_state`: start DAgger's optimiser from it (a chain's
+    `carry_optimizer`).
     `workers` > 1: each DAgger iteration's rollout batches fly in that many processes at once (same samples).
     `fit_threads`: torch threads of the fitting step (default `dagger.FIT_THREADS`; the weights depend on it).
 
@@ -155,7 +158,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
         stage1 = run_dagger(cfg, actor, device=device, on_iteration=on_dagger_iteration, on_batch=on_batch,
                             max_steps=max_steps, warm=cfg.init_checkpoint is not None,
                             on_epoch=on_epoch if cfg.dagger.average_epochs else None, pool=pool,
-                            fit_threads=summary["fit_threads"], dataset=dataset)
+                            fit_threads=summary["fit_threads"], dataset=dataset, optimizer_state=optimizer_state)
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
@@ -179,6 +182,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, *, device: str | None = None,
     summary["train_s"] = time.perf_counter() - t0
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     summary["dataset"] = stage1["dataset"]
+    summary["optimizer_state"] = stage1["optimizer_state"]
     return summary
 
 
