@@ -20,8 +20,8 @@ step count) the leg before ended with, instead of afresh, under its own learning
 chain writes that state to `out/leg<k>/optimizer.pt` (about 100 KB) after every leg.
 
 `out/chain.json` is written after every leg. `learn-hil train CHAIN --out DIR --resume` keeps the legs it records
-as finished from the same resolved recipes (and carry_dataset), and trains the rest: a stopped chain goes on where it
-ended, and a chain given more legs trains only the new ones, bit for bit as in one go.
+as finished from the same resolved recipes (and the same carry_dataset and carry_optimizer), and trains the rest: a
+stopped chain goes on where it ended, and a chain given more legs trains only the new ones, bit for bit as in one go.
 """
 
 from __future__ import annotations
