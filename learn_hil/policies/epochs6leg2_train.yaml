@@ -1,0 +1,3 @@
+base: halfleg2_train.yaml  # this recipe, with the keys below changed
+dagger:
+  epochs: 6

@@ -1,0 +1,3 @@
+base: halfleg3_train.yaml  # this recipe, with the keys below changed
+dagger:
+  epochs: 6

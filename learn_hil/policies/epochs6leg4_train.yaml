@@ -1,0 +1,3 @@
+base: halfleg4_train.yaml  # this recipe, with the keys below changed
+dagger:
+  epochs: 6

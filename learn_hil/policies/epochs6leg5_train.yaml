@@ -1,0 +1,3 @@
+base: epochs5_train.yaml  # this recipe, with the keys below changed
+dagger:
+  epochs: 6
