@@ -715,6 +715,26 @@ def test_parallel_rollouts_give_the_same_run(tmp_path):
     assert hashes[0][2] != hashes[0][3]  # and the run trains: the two iterations differ
 
 
+def test_the_held_out_evaluation_does_not_change_the_weights(tmp_path):
+    """The per-iteration evaluation draws from its own seed, so `--no-eval` trains the same weights (and saves its
+    time): every iteration's checkpoint and the average hash the same either way, and the evaluated run did evaluate."""
+    import csv
+
+    from learn_hil.train.trainer import train
+
+    cfg_path = tmp_path / "ev.yaml"
+    cfg_path.write_text("seed: 3\n"
+                        "dagger: {iterations: 2, worlds: 1, drones: 3, sample_every: 2, batch_size: 128, beta0: 0.5,\n"
+                        "         epochs: 1, average_from: 1}\n"
+                        "scenarios: {weights: {straight-line: 1.0}}\nevaluation: {worlds: 1, drones: 3}\n")
+    cfg = load_config(cfg_path)
+    runs = {flag: train(cfg, tmp_path / str(flag), max_steps=30, evaluate=flag) for flag in (True, False)}
+    assert [h["hash"] for h in runs[True]["dagger"]] == [h["hash"] for h in runs[False]["dagger"]]
+    assert runs[True]["average"]["hash"] == runs[False]["average"]["hash"]
+    rows = {flag: list(csv.DictReader((tmp_path / str(flag) / "curves.csv").open())) for flag in (True, False)}
+    assert all(row["eval_score"] for row in rows[True]) and "eval_score" not in rows[False][0]
+
+
 def read_hash(path):
     from learn_hil.policy.checkpoint import load_checkpoint
 
