@@ -189,7 +189,7 @@ def test_a_chain_that_carries_the_optimizer_goes_on_with_the_adam_state_the_leg_
     with pytest.raises(TrainConfigError, match="optimizer.pt: not found; leg 2 carries leg 1's optimiser state"):
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
     (tmp_path / "whole" / "leg2" / "optimizer.pt").replace(kept)  # another leg's
-    with pytest.raises(TrainConfigError, match="holds the optimiser of leg 2"):
+    with pytest.raises(TrainConfigError, match="holds the optimiser state of leg 2"):
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
     (tmp_path / "optimizer.pt").replace(kept)
     resumed = train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)

@@ -131,44 +131,35 @@ def _kept_legs(out: Path, legs: list[TrainConfig], recipe: ChainRecipe) -> list[
     return kept
 
 
-def _carried_dataset(out: Path, leg: dict):
-    """`resume` with carry_dataset: the dataset the kept leg `leg` ended with. Raises TrainConfigError."""
-    from learn_hil.train.dagger import Dataset
-
-    path = out / f"leg{leg['leg']}" / DATASET_FILE
+def _carried(out: Path, leg: dict, name: str, what: str, load: Callable[[Path], tuple[object, dict]]):
+    """`resume`: what the kept leg `leg` ended with, from out/leg<k>/`name` (`load` returns it and the meta it was
+    saved with); `what` names it in the errors. Raises TrainConfigError."""
+    path = out / f"leg{leg['leg']}" / name
     if not path.is_file():
-        raise TrainConfigError(f"--resume: {path}: not found; leg {leg['leg'] + 1} carries leg {leg['leg']}'s "
-                               "samples")
-    dataset, meta = Dataset.load(path)
+        raise TrainConfigError(f"--resume: {path}: not found; leg {leg['leg'] + 1} carries leg {leg['leg']}'s {what}")
+    value, meta = load(path)
     if meta != {"leg": leg["leg"], "hash": leg["hash"]}:
-        raise TrainConfigError(f"--resume: {path}: holds the samples of leg {meta.get('leg')} ({meta.get('hash')}), "
+        raise TrainConfigError(f"--resume: {path}: holds the {what} of leg {meta.get('leg')} ({meta.get('hash')}), "
                                f"expected leg {leg['leg']}'s ({leg['hash']})")
-    return dataset
+    return value
 
 
-def _save_optimizer(path: Path, state: dict, *, leg: int, hash: str) -> None:
-    """`state` (an optimiser's state_dict) to `path` with the leg and average it belongs to; written whole or not
-    at all."""
+def _save_optimizer(path: Path, state: dict, **meta) -> None:
+    """`state` (an optimiser's state_dict) to `path` with `meta` (the leg and average it belongs to), for
+    `_load_optimizer`; written whole or not at all."""
     import torch
 
     part = path.with_name(path.name + ".part")
-    torch.save({"leg": leg, "hash": hash, "state": state}, part)
+    torch.save({**meta, "state": state}, part)
     part.replace(path)
 
 
-def _carried_optimizer(out: Path, leg: dict) -> dict:
-    """`resume` with carry_optimizer: the optimiser state the kept leg `leg` ended with. Raises TrainConfigError."""
+def _load_optimizer(path: Path) -> tuple[dict, dict]:
+    """The optimiser state `_save_optimizer` wrote to `path`, and its meta."""
     import torch
 
-    path = out / f"leg{leg['leg']}" / OPTIMIZER_FILE
-    if not path.is_file():
-        raise TrainConfigError(f"--resume: {path}: not found; leg {leg['leg'] + 1} carries leg {leg['leg']}'s "
-                               "optimiser state")
     saved = torch.load(path, map_location="cpu", weights_only=True)
-    if (saved.get("leg"), saved.get("hash")) != (leg["leg"], leg["hash"]):
-        raise TrainConfigError(f"--resume: {path}: holds the optimiser of leg {saved.get('leg')} ({saved.get('hash')})"
-                               f", expected leg {leg['leg']}'s ({leg['hash']})")
-    return saved["state"]
+    return saved.pop("state", None), saved
 
 
 def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = None,
@@ -181,6 +172,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     same recipes are kept, not trained again (with carry_dataset, the next leg starts with the last kept leg's
     dataset.npz, and with carry_optimizer its optimizer.pt), so a stopped chain, or one given more legs, goes on where
     it ended, bit for bit."""
+    from learn_hil.train.dagger import Dataset
     from learn_hil.train.trainer import train
 
     legs = load_chain(path)
@@ -199,9 +191,10 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     previous: dict | None = records[-1] if records else None
     # with carry_dataset: the DAgger dataset the previous leg ended with
     more = previous is not None and len(records) < len(legs)
-    dataset = _carried_dataset(out, previous) if carry and more else None
+    dataset = _carried(out, previous, DATASET_FILE, "samples", Dataset.load) if carry and more else None
     # with carry_optimizer: the Adam state the previous leg ended with
-    optimizer_state = _carried_optimizer(out, previous) if carry_opt and more else None
+    optimizer_state = (_carried(out, previous, OPTIMIZER_FILE, "optimiser state", _load_optimizer)
+                       if carry_opt and more else None)
 
     def summary() -> dict:
         return {"chain": str(path), "carry_dataset": carry, "carry_optimizer": carry_opt, "legs": records,
@@ -213,7 +206,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
         if previous is not None:
             cfg = dataclasses.replace(cfg, init_checkpoint=str(Path(previous["path"]).resolve()),
                                       init_checkpoint_hash=None)
-        carried_optimizer = optimizer_state is not None
+        adam_carried = optimizer_state is not None
         t_leg = time.perf_counter()
         leg_progress = None if progress is None else (lambda event, record, k=k: progress(k, event, record))
         leg_summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
@@ -228,7 +221,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
             start = "scratch" if cfg.init_checkpoint is None else str(cfg.init_checkpoint)
         record = {"leg": k, "recipe": str(cfg.source_path), "recipe_digest": digest, "seed": cfg.seed,
                   "start": start, "recipe_start_hash": named_hash, "carried_samples": leg_summary["carried_samples"],
-                  "carried_optimizer": carried_optimizer,
+                  "carried_optimizer": adam_carried,
                   "hash": None if average is None else average["hash"],
                   "path": None if average is None else str(Path(average["path"]).resolve()),
                   "minutes": (time.perf_counter() - t_leg) / 60.0}

@@ -245,7 +245,7 @@ def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind,
 
     actor.train()
     if optimizer is None:
-        optimizer = torch.optim.Adam(actor.parameters(), lr=lr, weight_decay=weight_decay)
+        optimizer = new_optimizer(actor, lr, weight_decay)
     for group in optimizer.param_groups:
         group["lr"] = lr
     x_all = torch.from_numpy(obs).to(device)
@@ -390,12 +390,17 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
             "optimizer_state": None if optimizer is None else optimizer.state_dict()}
 
 
-def carried_optimizer(actor, state: dict, d):
-    """An Adam optimiser over `actor`'s parameters holding `state` (another run's `optimizer.state_dict()` over the
-    same architecture), with this recipe's (`d`: the dagger section) weight decay; `fit` sets the learning rate."""
+def new_optimizer(actor, lr: float, weight_decay: float):
+    """The fitting step's optimiser over `actor`'s parameters: Adam, fresh."""
     import torch
 
-    optimizer = torch.optim.Adam(actor.parameters(), lr=d.lr, weight_decay=d.weight_decay)
+    return torch.optim.Adam(actor.parameters(), lr=lr, weight_decay=weight_decay)
+
+
+def carried_optimizer(actor, state: dict, d):
+    """`new_optimizer` over `actor`'s parameters holding `state` (another run's `optimizer.state_dict()` over the
+    same architecture), with this recipe's (`d`: the dagger section) weight decay; `fit` sets the learning rate."""
+    optimizer = new_optimizer(actor, d.lr, d.weight_decay)
     optimizer.load_state_dict(state)
     for group in optimizer.param_groups:
         group["weight_decay"] = d.weight_decay
