@@ -2,8 +2,9 @@
 # (epochs6leg2-5_train.yaml), trained without the per-iteration quick evaluation (twenty-fourth session):
 #   OMP_NUM_THREADS=1 learn-hil train learn_hil/policies/carry6_train.yaml --out /work/train_carry6 --workers 2 --no-eval
 # Why: quality has followed the gradient steps in every leg (carrytail_train.yaml: fewer in the middle legs, worse),
-# and --no-eval gives the same weights (the evaluation draws from its own seed) while saving the quick evaluation's
-# 6-7 s of every 50-55 s iteration, about 9 min of the carry chain's 72: that buys the sixth epoch.
+# and --no-eval gives the same weights (the evaluation draws from its own seed) while saving the quick evaluation
+# (eval_s in curves.csv: 6-9 s of every 50-78 s iteration in legs 2-5, 8-16 s in leg 1; 13.5 of the resumed carry
+# chain's 90 min): that was to buy the sixth epoch.
 # Result (AMD EPYC with AVX-512, 2 cores, --workers 2, nothing else running): leg 1 kept from carryopt_train.yaml's
 # run (e361a66e bit for bit, 22.5 min with the quick evaluation, 18.9 min without it), then 14.0 + 14.4 + 13.4 + 15.2
 # min: about 76 min from nothing without the evaluation, so the sixth epoch cost more than the evaluation saved on
