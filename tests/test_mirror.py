@@ -79,14 +79,11 @@ def test_the_mirror_is_an_involution_that_keeps_a_missing_neighbor():
     assert sorted(OBS_INDEX) == list(range(layout.OBS_DIM)) and sorted(ACTION_INDEX) == [0, 1, 2, 3]
 
 
-def test_the_torch_mirror_matches_numpy_on_the_flipped_rows_only():
+def test_the_torch_mirror_matches_numpy():
     rng = np.random.default_rng(1)
     obs = rng.normal(size=(6, layout.OBS_DIM)).astype(np.float32)
     obs[2, layout.SELF_DIM:layout.SELF_DIM + 3] = layout.NEIGHBOR_PLACEHOLDER_DP_M
     y = rng.normal(size=(6, 4)).astype(np.float32)
-    flip = np.array([True, False, True, True, False, False])
-    xm, ym = TorchMirror(torch).apply(torch.from_numpy(obs), torch.from_numpy(y), torch.from_numpy(flip))
-    want_x = np.where(flip[:, None], mirror_observation(obs), obs)
-    want_y = np.where(flip[:, None], mirror_thrusts(y), y)
-    np.testing.assert_array_equal(xm.numpy(), want_x)
-    np.testing.assert_array_equal(ym.numpy(), want_y)
+    mirror = TorchMirror(torch)
+    np.testing.assert_array_equal(mirror.observations(torch.from_numpy(obs)).numpy(), mirror_observation(obs))
+    np.testing.assert_array_equal(mirror.thrusts(torch.from_numpy(y)).numpy(), mirror_thrusts(y))

@@ -152,8 +152,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
     @bench.command("fit")
     def bench_fit(steps: int = typer.Option(40, help="minibatches of the shipped recipe's batch size"),
                   json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
-        """The DAgger fitting step: one torch thread vs dagger.FIT_THREADS (same weights and minibatches), and the
-        same samples in 2x and 4x the recipe's minibatch: time per sample."""
+        """The DAgger fitting step: one torch thread vs dagger.FIT_THREADS (same weights and minibatches), the
+        same samples in 2x and 4x the recipe's minibatch (time per sample), and the compiled attention kernel vs
+        torch's batched matmuls (medians of alternated runs)."""
         from learn_hil.cli._common import print_table
         from learn_hil.train.bench import run_fit_bench
 
@@ -171,6 +172,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         print_table(["batch", "steps", "us/sample", "x recipe batch"],
                     [[batch, out["steps"] * out["batch_size"] // batch, us, base_us / us]
                      for batch, us in out["us_per_sample"].items()])
+        print_table(["threads", "torch attention ms/step", "kernel ms/step", "x torch", "loss torch", "loss kernel"],
+                    [[threads, a["reference_ms_per_step"], a["kernel_ms_per_step"], a["speedup"], a["reference_loss"],
+                      a["kernel_loss"]] for threads, a in out["attention"].items()])
 
     @bench.command("rollouts")
     def bench_rollouts(batches: int = typer.Option(2, help="rollout batches (16 worlds x 8 drones each)"),

@@ -25,13 +25,12 @@ each embedding only when its input changed; `forward` is their composition.
 
 from __future__ import annotations
 
-import math
-
 import torch
 from torch import nn
 
 from learn_hil.errors import PolicyError
 from learn_hil.onboard import layout
+from learn_hil.policy.attention import attend
 
 HIDDEN_CHOICES = (16, 32, 64)  # the widths the project builds and measures; any H >= 1 works here
 NORM_EPS = 1e-6  # (x - mean) / (std + NORM_EPS)
@@ -111,9 +110,8 @@ class LearnActor(nn.Module):
         q = self.query(tokens)
         k = self.key(tokens)
         v = self.value(tokens)
-        scores = q @ k.transpose(-1, -2) / math.sqrt(self.hidden)  # (B, 3, 3)
-        attention = torch.softmax(scores, dim=-1)
-        attended = self.attn_out(attention @ v)
+        mixed, attention = attend(q, k, v)  # A V (B, 3, H), A (B, 3, 3)
+        attended = self.attn_out(mixed)
         z = self.norm(tokens + attended)  # (B, 3, H)
         flat = torch.cat((z.flatten(-2), e_self), dim=-1)  # (B, 4H): Z_0, Z_1, Z_2, e_s
         raw = self.head2(torch.tanh(self.head1(flat)))

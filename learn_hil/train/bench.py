@@ -1,5 +1,6 @@
 """`learn-hil bench rollouts`: one DAgger iteration's rollout batches flown one after another vs in parallel processes;
-`learn-hil bench fit`: the fitting step on one torch thread vs on `dagger.FIT_THREADS`.
+`learn-hil bench fit`: the fitting step on one torch thread vs on `dagger.FIT_THREADS`, and with the compiled attention
+kernel vs torch's batched matmuls (`learn_hil.policy.attention`).
 
 The batches are the shipped recipe's (its scenario mix, randomisation and expert), flown by the shipped policy at
 beta 0.05; both ways fly the same drawn jobs, and the bench checks they give the same samples.
@@ -7,6 +8,7 @@ beta 0.05; both ways fly the same drawn jobs, and the bench checks they give the
 
 from __future__ import annotations
 
+import contextlib
 import time
 
 import numpy as np
@@ -51,13 +53,16 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
 
 
 MINIBATCH_FACTORS = (2, 4)  # `bench fit`'s larger minibatches, in multiples of the recipe's
+ATTENTION_ROUNDS = 5  # `bench fit`'s alternations of the torch attention and the kernel (medians: the machine varies)
 
 
-def run_fit_bench(*, steps: int = 40, seed: int = 0) -> dict:
+def run_fit_bench(*, steps: int = 40, seed: int = 0, rounds: int = ATTENTION_ROUNDS) -> dict:
     """`learn-hil bench fit`: the shipped recipe's fitting step (its batch, loss, weights and mirror) on the shipped
     policy, `steps` minibatches of fresh rollout samples, with one torch thread (the baseline) and with `FIT_THREADS`.
     Both start from the same weights and optimizer state and see the same minibatches. `us_per_sample`: the same
-    samples fitted once in the recipe's minibatch and in `MINIBATCH_FACTORS` times it (where that fits in them)."""
+    samples fitted once in the recipe's minibatch and in `MINIBATCH_FACTORS` times it (where that fits in them).
+    `attention[threads]`: the fit with torch's attention (the baseline) and with the kernel, on one thread and on
+    `FIT_THREADS`, the median of `rounds` alternations of each."""
     import copy
 
     from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
@@ -96,4 +101,29 @@ def run_fit_bench(*, steps: int = 40, seed: int = 0) -> dict:
         t0 = time.perf_counter()
         fit(copy.deepcopy(actor), obs, target, rng=np.random.default_rng(seed), **{**args, "batch_size": batch})
         out["us_per_sample"][batch] = (time.perf_counter() - t0) / len(obs) * 1e6
+    out["attention"] = {threads: _attention_ab(actor, obs, target, seed, {**args, "threads": threads}, rounds)
+                        for threads in sorted({1, FIT_THREADS})}
     return out
+
+
+def _attention_ab(actor, obs, target, seed: int, args: dict, rounds: int) -> dict:
+    """The same fit (weights, minibatches) with torch's attention and with the kernel, alternated `rounds` times."""
+    import copy
+
+    from learn_hil.policy.attention import reference_only
+    from learn_hil.train.dagger import fit
+
+    steps = -(-len(obs) // args["batch_size"])
+    times = {"reference": [], "kernel": []}
+    losses = {}
+    for _ in range(rounds):
+        for name in times:
+            with reference_only() if name == "reference" else contextlib.nullcontext():
+                t0 = time.perf_counter()
+                got, _ = fit(copy.deepcopy(actor), obs, target, rng=np.random.default_rng(seed), **args)
+                times[name].append((time.perf_counter() - t0) / steps * 1e3)
+            losses[name] = got[0]
+    ms = {name: float(np.median(t)) for name, t in times.items()}
+    return {"reference_ms_per_step": ms["reference"], "kernel_ms_per_step": ms["kernel"],
+            "speedup": ms["reference"] / ms["kernel"], "reference_loss": losses["reference"],
+            "kernel_loss": losses["kernel"], "rounds": rounds}

@@ -252,16 +252,20 @@ def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind,
     y_all = torch.from_numpy(target).to(device)
     w_all = None if weight is None else torch.from_numpy(weight).to(device)
     m = len(obs)
-    mirror_map = TorchMirror(torch, device) if mirror else None
+    if mirror:  # every sample's mirror image once, at rows m.. (a minibatch then takes rows, not a mirror each)
+        mirror_map = TorchMirror(torch, device)
+        x_all = torch.cat((x_all, mirror_map.observations(x_all)))
+        y_all = torch.cat((y_all, mirror_map.thrusts(y_all)))
     losses = []
     for _ in range(epochs):
         perm = torch.from_numpy(rng.permutation(m)).to(device)
         total, count = 0.0, 0
         for start in range(0, m, batch_size):
             idx = perm[start:start + batch_size]
-            x, y = x_all[idx], y_all[idx]
-            if mirror_map is not None:
-                x, y = mirror_map.apply(x, y, torch.from_numpy(rng.random(len(idx)) < 0.5).to(device))
+            rows = idx
+            if mirror:  # each sample replaced by its mirror image with probability 1/2
+                rows = idx + m * torch.from_numpy(rng.random(len(idx)) < 0.5).to(device)
+            x, y = x_all[rows], y_all[rows]
             raw, _ = actor(x)
             loss = imitation_loss(raw, y, loss_kind, None if w_all is None else w_all[idx], tilt_weight,
                                   huber_delta)

@@ -95,7 +95,6 @@ class TorchMirror:
             xm[:, base + 1] = torch.where(missing, x[:, base + 1], xm[:, base + 1])
         return xm
 
-    def apply(self, x, y, flip):
-        """Mirror the rows of x (B, 62), y (B, 4) where flip (B,) bool is true."""
-        f = flip[:, None]
-        return self.torch.where(f, self.observations(x), x), self.torch.where(f, y[:, self.action_index], y)
+    def thrusts(self, y):
+        """y (B, 4) -> the mirror images' thrusts."""
+        return y[:, self.action_index]
