@@ -7,9 +7,9 @@ the same equations in torch: inference (rollouts, experiments, replays, the flee
 exactly as before the kernel, to the last digit of every table, and so do CUDA and float64. The two are float32 sums
 in different orders: they agree to about 1e-6.
 
-Why a kernel: torch computes the 3 x 3 scores and their mix as batched matmuls of 3 x H matrices, which cost about
-a microsecond a sample each; on the fitting step's 2,048-sample minibatches the six of a forward and backward were
-about a third of the step (`learn-hil bench fit`).
+Why a kernel: torch computes the 3 x 3 scores and their mix as batched matmuls of 3 x H matrices, about 0.9 ms a
+call on the fitting step's 2,048-sample minibatches on one thread; the six of a forward and backward were about a
+third of the step (torch's profiler; `learn-hil bench fit` times the two).
 """
 
 from __future__ import annotations
@@ -39,12 +39,15 @@ def reference_only():
 
 
 def _uses_kernel(q: torch.Tensor, k: torch.Tensor, v: torch.Tensor) -> bool:
-    return (_KERNEL["on"] and torch.is_grad_enabled() and any(t.requires_grad for t in (q, k, v)) and q.dim() == 3 and q.shape[1] == 3 and q.shape == k.shape == v.shape
+    """A gradient is wanted (autograd on, an input that requires it) of three-token CPU float32 inputs."""
+    wanted = torch.is_grad_enabled() and any(t.requires_grad for t in (q, k, v))
+    return (_KERNEL["on"] and wanted and q.dim() == 3 and q.shape[1] == 3 and q.shape == k.shape == v.shape
             and all(t.device.type == "cpu" and t.dtype == torch.float32 for t in (q, k, v)))
 
 
 def attend(q: torch.Tensor, k: torch.Tensor, v: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """q, k, v (B, 3, H) -> (A V (B, 3, H), A (B, 3, 3)): the kernel on CPU float32, `attend_reference` otherwise."""
+    """q, k, v (B, 3, H) -> (A V (B, 3, H), A (B, 3, 3)): the kernel where it applies (module docstring), else
+    `attend_reference`."""
     if _uses_kernel(q, k, v):
         return _KernelAttention.apply(q, k, v)
     return attend_reference(q, k, v)

@@ -252,7 +252,8 @@ def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind,
     y_all = torch.from_numpy(target).to(device)
     w_all = None if weight is None else torch.from_numpy(weight).to(device)
     m = len(obs)
-    if mirror:  # every sample's mirror image once, at rows m.. (a minibatch then takes rows, not a mirror each)
+    if mirror:  # every sample's mirror image once, at rows m.. (a minibatch then takes rows, not a mirror each;
+        # twice the samples' memory, about 0.3 GB more at 1.1 M samples)
         mirror_map = TorchMirror(torch, device)
         x_all = torch.cat((x_all, mirror_map.observations(x_all)))
         y_all = torch.cat((y_all, mirror_map.thrusts(y_all)))
