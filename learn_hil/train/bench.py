@@ -63,11 +63,9 @@ def run_fit_bench(*, steps: int = 40, seed: int = 0, rounds: int = ATTENTION_ROU
     samples fitted once in the recipe's minibatch and in `MINIBATCH_FACTORS` times it (where that fits in them).
     `attention[threads]`: the fit with torch's attention (the baseline) and with the kernel, on one thread and on
     `FIT_THREADS`, the median of `rounds` alternations of each."""
-    import copy
-
     from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
     from learn_hil.train.config import load_config
-    from learn_hil.train.dagger import FIT_THREADS, fit, rollout_kwargs, sample_weights
+    from learn_hil.train.dagger import FIT_THREADS, rollout_kwargs, sample_weights
     from learn_hil.train.rollout import fly_rollouts, plan_rollout, sample_batch
 
     cfg = load_config(DEFAULT_POLICY_FILE.with_name("default_train.yaml"))
@@ -84,13 +82,12 @@ def run_fit_bench(*, steps: int = 40, seed: int = 0, rounds: int = ATTENTION_ROU
     out = {"steps": steps, "batch_size": d.batch_size, "fit_threads": FIT_THREADS}
     args = dict(epochs=1, batch_size=d.batch_size, lr=d.lr, weight_decay=d.weight_decay, loss_kind=d.loss,
                 weight=weight, tilt_weight=d.tilt_weight, huber_delta=d.huber_delta, mirror=d.mirror)
-    fit(copy.deepcopy(actor), obs[:2 * d.batch_size], target[:2 * d.batch_size], rng=np.random.default_rng(seed),
-        **{**args, "weight": None if weight is None else weight[:2 * d.batch_size]})  # warm-up, untimed
+    warm = 2 * d.batch_size
+    _timed_fit(actor, obs[:warm], target[:warm], seed,
+               {**args, "weight": None if weight is None else weight[:warm]})  # warm-up, untimed
     for name, threads in (("one_thread", 1), ("fit_threads", FIT_THREADS)):
-        t0 = time.perf_counter()
-        losses, _ = fit(copy.deepcopy(actor), obs, target, rng=np.random.default_rng(seed), threads=threads, **args)
-        out[f"{name}_ms_per_step"] = (time.perf_counter() - t0) / steps * 1e3
-        out[f"{name}_loss"] = losses[0]
+        seconds, out[f"{name}_loss"] = _timed_fit(actor, obs, target, seed, {**args, "threads": threads})
+        out[f"{name}_ms_per_step"] = seconds / steps * 1e3
     out["speedup"] = out["one_thread_ms_per_step"] / out["fit_threads_ms_per_step"]
     # the same samples in larger minibatches (fewer steps) on FIT_THREADS: the cost of an epoch per sample
     out["us_per_sample"] = {d.batch_size: out["fit_threads_ms_per_step"] / d.batch_size * 1e3}
@@ -98,31 +95,35 @@ def run_fit_bench(*, steps: int = 40, seed: int = 0, rounds: int = ATTENTION_ROU
         batch = factor * d.batch_size
         if batch > len(obs):
             continue
-        t0 = time.perf_counter()
-        fit(copy.deepcopy(actor), obs, target, rng=np.random.default_rng(seed), **{**args, "batch_size": batch})
-        out["us_per_sample"][batch] = (time.perf_counter() - t0) / len(obs) * 1e6
-    out["attention"] = {threads: _attention_ab(actor, obs, target, seed, {**args, "threads": threads}, rounds)
+        seconds, _ = _timed_fit(actor, obs, target, seed, {**args, "batch_size": batch})
+        out["us_per_sample"][batch] = seconds / len(obs) * 1e6
+    out["attention"] = {threads: _attention_ab(actor, obs, target, seed, {**args, "threads": threads}, rounds, steps)
                         for threads in sorted({1, FIT_THREADS})}
     return out
 
 
-def _attention_ab(actor, obs, target, seed: int, args: dict, rounds: int) -> dict:
-    """The same fit (weights, minibatches) with torch's attention and with the kernel, alternated `rounds` times."""
+def _timed_fit(actor, obs, target, seed: int, args: dict) -> tuple[float, float]:
+    """One `fit` of a copy of `actor` (the same weights and minibatch draws every call) -> (seconds, first loss)."""
     import copy
 
-    from learn_hil.policy.attention import reference_only
     from learn_hil.train.dagger import fit
 
-    steps = -(-len(obs) // args["batch_size"])
+    t0 = time.perf_counter()
+    losses, _ = fit(copy.deepcopy(actor), obs, target, rng=np.random.default_rng(seed), **args)
+    return time.perf_counter() - t0, losses[0]
+
+
+def _attention_ab(actor, obs, target, seed: int, args: dict, rounds: int, steps: int) -> dict:
+    """The same fit (weights, minibatches) with torch's attention and with the kernel, alternated `rounds` times."""
+    from learn_hil.policy.attention import reference_only
+
     times = {"reference": [], "kernel": []}
     losses = {}
     for _ in range(rounds):
         for name in times:
             with reference_only() if name == "reference" else contextlib.nullcontext():
-                t0 = time.perf_counter()
-                got, _ = fit(copy.deepcopy(actor), obs, target, rng=np.random.default_rng(seed), **args)
-                times[name].append((time.perf_counter() - t0) / steps * 1e3)
-            losses[name] = got[0]
+                seconds, losses[name] = _timed_fit(actor, obs, target, seed, args)
+            times[name].append(seconds / steps * 1e3)
     ms = {name: float(np.median(t)) for name, t in times.items()}
     return {"reference_ms_per_step": ms["reference"], "kernel_ms_per_step": ms["kernel"],
             "speedup": ms["reference"] / ms["kernel"], "reference_loss": losses["reference"],
