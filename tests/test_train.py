@@ -799,9 +799,9 @@ def test_fit_bench_runs_the_same_fit_on_one_thread_and_on_fit_threads():
     # 3 minibatches of samples: the recipe's minibatch and twice it fit in them, four times it does not
     assert sorted(out["us_per_sample"]) == [out["batch_size"], 2 * out["batch_size"]]
     assert all(us > 0 for us in out["us_per_sample"].values())
-    # the attention kernel against torch's: both fits see the same minibatches from the same weights
-    assert sorted(out["attention"]) == sorted({1, FIT_THREADS})
-    for ab in out["attention"].values():
+    # the actor kernel against torch's autograd: both fits see the same minibatches from the same weights
+    assert sorted(out["kernel"]) == sorted({1, FIT_THREADS})
+    for ab in out["kernel"].values():
         assert ab["kernel_loss"] == pytest.approx(ab["reference_loss"], rel=1e-4)
         assert ab["speedup"] == ab["reference_ms_per_step"] / ab["kernel_ms_per_step"] > 0
 

@@ -172,9 +172,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         print_table(["batch", "steps", "us/sample", "x recipe batch"],
                     [[batch, out["steps"] * out["batch_size"] // batch, us, base_us / us]
                      for batch, us in out["us_per_sample"].items()])
-        print_table(["threads", "torch attention ms/step", "kernel ms/step", "x torch", "loss torch", "loss kernel"],
+        print_table(["threads", "torch ms/step", "kernel ms/step", "x torch", "loss torch", "loss kernel"],
                     [[threads, a["reference_ms_per_step"], a["kernel_ms_per_step"], a["speedup"], a["reference_loss"],
-                      a["kernel_loss"]] for threads, a in out["attention"].items()])
+                      a["kernel_loss"]] for threads, a in out["kernel"].items()])
 
     @bench.command("rollouts")
     def bench_rollouts(batches: int = typer.Option(2, help="rollout batches (16 worlds x 8 drones each)"),

@@ -1,5 +1,5 @@
 """Host-compiled numeric kernels, one C file per idea (dynamics.c, tof.c, collisions.c,
-neighbors.c, radio.c, trajectory.c, active_set.c, attention.c; common.h): built once per machine,
+neighbors.c, radio.c, trajectory.c, active_set.c, actor_fit.c; common.h): built once per machine,
 loaded with ctypes.
 
 `kernels()` compiles the C files of `learn_hil/native/` with the host compiler into one library
@@ -41,7 +41,6 @@ _P = ctypes.c_void_p
 _I32 = ctypes.c_int32
 _I64 = ctypes.c_int64
 _D = ctypes.c_double
-_F = ctypes.c_float
 _SIGNATURES = {
     "simAdvance": (None, [_I32, _I32, _P, _P, _P, _P, _P, _P, _P, _P, _P, _I64]),
     "simCastRays": (None, [_I32, _I32, _P, _P, _P, _P, _P, _P, _P, _I32, _D, _P]),
@@ -56,8 +55,9 @@ _SIGNATURES = {
     "trajEvaluate": (None, [_I32, _I32, _I32, _P, _I64, _I64, _P, _P, _P, _P, _D, _P, _P]),
     "simCollide": (_I32, [_I32, _I32, _I32] + [_P] * 24),
     "qpActiveSet": (_I32, [_I32, _I32, _P, _P, _P, _P, _D, _D, _I32, _P, _P, _P]),
-    "attnForward": (None, [_I32, _I32, _P, _P, _P, _F, _P, _P]),
-    "attnBackward": (None, [_I32, _I32, _P, _P, _P, _P, _F, _P, _P, _P, _P, _P]),
+    "actorFitCacheFloats": (_I64, [_I32, _I32, _I32]),
+    "actorFitForward": (_I32, [_I32, _I32, _I32, _P, _P, _P, _P, _P]),
+    "actorFitBackward": (_I32, [_I32, _I32, _I32, _P, _P, _P, _P, _P]),
     "nbrObservation": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _P, _D, _D, _P, _I32, _P, _P]),
 }
 _LIB: ctypes.CDLL | None = None

@@ -18,19 +18,21 @@ W stored (out, in) row-major):
     a     = W_2 h + b_2                                       H -> 4 (raw output)
     u     = 0.5 * (clip(a, -1, 1) + 1)                        normalised rotor thrusts in [0, 1]
 
-The attention output is A (3 x 3, row-major, query = row). The split methods
+The attention output is A (3 x 3, row-major, query = row). The DAgger and PPO fits run the same equations, with
+their gradient, as one compiled kernel (`learn_hil.policy.fit_kernel`). The split methods
 (`encode_self`, `encode_neighbors`, `encode_obstacles`, `head`) let the onboard loop recompute
 each embedding only when its input changed; `forward` is their composition.
 """
 
 from __future__ import annotations
 
+import math
+
 import torch
 from torch import nn
 
 from learn_hil.errors import PolicyError
 from learn_hil.onboard import layout
-from learn_hil.policy.attention import attend
 
 HIDDEN_CHOICES = (16, 32, 64)  # the widths the project builds and measures; any H >= 1 works here
 NORM_EPS = 1e-6  # (x - mean) / (std + NORM_EPS)
@@ -110,8 +112,9 @@ class LearnActor(nn.Module):
         q = self.query(tokens)
         k = self.key(tokens)
         v = self.value(tokens)
-        mixed, attention = attend(q, k, v)  # A V (B, 3, H), A (B, 3, 3)
-        attended = self.attn_out(mixed)
+        scores = q @ k.transpose(-1, -2) / math.sqrt(self.hidden)  # (B, 3, 3)
+        attention = torch.softmax(scores, dim=-1)
+        attended = self.attn_out(attention @ v)
         z = self.norm(tokens + attended)  # (B, 3, H)
         flat = torch.cat((z.flatten(-2), e_self), dim=-1)  # (B, 4H): Z_0, Z_1, Z_2, e_s
         raw = self.head2(torch.tanh(self.head1(flat)))

@@ -1,6 +1,6 @@
 """`learn-hil bench rollouts`: one DAgger iteration's rollout batches flown one after another vs in parallel processes;
-`learn-hil bench fit`: the fitting step on one torch thread vs on `dagger.FIT_THREADS`, and with the compiled attention
-kernel vs torch's batched matmuls (`learn_hil.policy.attention`).
+`learn-hil bench fit`: the fitting step on one thread vs on `dagger.FIT_THREADS`, and with the compiled actor kernel vs
+torch's autograd of the module (`learn_hil.policy.fit_kernel`).
 
 The batches are the shipped recipe's (its scenario mix, randomisation and expert), flown by the shipped policy at
 beta 0.05; both ways fly the same drawn jobs, and the bench checks they give the same samples.
@@ -53,16 +53,16 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
 
 
 MINIBATCH_FACTORS = (2, 4)  # `bench fit`'s larger minibatches, in multiples of the recipe's
-ATTENTION_ROUNDS = 5  # `bench fit`'s alternations of the torch attention and the kernel (medians: the machine varies)
+KERNEL_ROUNDS = 5  # `bench fit`'s alternations of torch's fit and the kernel's (medians: the machine varies)
 
 
-def run_fit_bench(*, steps: int = 40, seed: int = 0, rounds: int = ATTENTION_ROUNDS) -> dict:
+def run_fit_bench(*, steps: int = 40, seed: int = 0, rounds: int = KERNEL_ROUNDS) -> dict:
     """`learn-hil bench fit`: the shipped recipe's fitting step (its batch, loss, weights and mirror) on the shipped
     policy, `steps` minibatches of fresh rollout samples, with one torch thread (the baseline) and with `FIT_THREADS`.
     Both start from the same weights and optimizer state and see the same minibatches. `us_per_sample`: the same
     samples fitted once in the recipe's minibatch and in `MINIBATCH_FACTORS` times it (where that fits in them).
-    `attention[threads]`: the fit with torch's attention (the baseline) and with the kernel, on one thread and on
-    `FIT_THREADS`, the median of `rounds` alternations of each."""
+    `kernel[threads]`: the fit with torch's autograd of the actor (the baseline) and with the kernel, on one thread
+    and on `FIT_THREADS`, the median of `rounds` alternations of each."""
     from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
     from learn_hil.train.config import load_config
     from learn_hil.train.dagger import FIT_THREADS, rollout_kwargs, sample_weights
@@ -97,8 +97,8 @@ def run_fit_bench(*, steps: int = 40, seed: int = 0, rounds: int = ATTENTION_ROU
             continue
         seconds, _ = _timed_fit(actor, obs, target, seed, {**args, "batch_size": batch})
         out["us_per_sample"][batch] = seconds / len(obs) * 1e6
-    out["attention"] = {threads: _attention_ab(actor, obs, target, seed, {**args, "threads": threads}, rounds, steps)
-                        for threads in sorted({1, FIT_THREADS})}
+    out["kernel"] = {threads: _kernel_ab(actor, obs, target, seed, {**args, "threads": threads}, rounds, steps)
+                     for threads in sorted({1, FIT_THREADS})}
     return out
 
 
@@ -113,15 +113,15 @@ def _timed_fit(actor, obs, target, seed: int, args: dict) -> tuple[float, float]
     return time.perf_counter() - t0, losses[0]
 
 
-def _attention_ab(actor, obs, target, seed: int, args: dict, rounds: int, steps: int) -> dict:
-    """The same fit (weights, minibatches) with torch's attention and with the kernel, alternated `rounds` times."""
-    from learn_hil.policy.attention import reference_only
+def _kernel_ab(actor, obs, target, seed: int, args: dict, rounds: int, steps: int) -> dict:
+    """The same fit (weights, minibatches) with torch's autograd and with the kernel, alternated `rounds` times."""
+    from learn_hil.policy.fit_kernel import torch_only
 
     times = {"reference": [], "kernel": []}
     losses = {}
     for _ in range(rounds):
         for name in times:
-            with reference_only() if name == "reference" else contextlib.nullcontext():
+            with torch_only() if name == "reference" else contextlib.nullcontext():
                 seconds, losses[name] = _timed_fit(actor, obs, target, seed, args)
             times[name].append(seconds / steps * 1e3)
     ms = {name: float(np.median(t)) for name, t in times.items()}

@@ -223,24 +223,31 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
     """Train `actor` on (obs (M, 62), target (M, 4)), optional per-sample loss `weight` (M,);
     `on_epoch(epoch)` is called after each epoch; returns (mean loss per epoch, optimizer). `mirror`: each
     minibatch sample is replaced by its left-right mirror image with probability 1/2 (`learn_hil.train.mirror`).
-    `threads`: torch threads of the loop (`FIT_THREADS`; the caller's count is restored after)."""
+    `threads`: the threads of the actor's forward and backward, the compiled kernel's where it applies
+    (`learn_hil.policy.fit_kernel`; torch then runs the rest on one thread: its idle workers would spin on the
+    kernel's cores), else torch's (`FIT_THREADS`; the caller's count is restored after)."""
     import torch
 
+    from learn_hil.policy import fit_kernel
+
+    kernel = fit_kernel.applies(actor, torch.from_numpy(obs[:1]).to(device))
     caller_threads = torch.get_num_threads()
-    torch.set_num_threads(threads)
+    torch.set_num_threads(1 if kernel else threads)
     try:
         return _fit(actor, obs, target, epochs=epochs, batch_size=batch_size, lr=lr, weight_decay=weight_decay,
                     loss_kind=loss_kind, rng=rng, device=device, optimizer=optimizer, weight=weight,
-                    tilt_weight=tilt_weight, huber_delta=huber_delta, mirror=mirror, on_epoch=on_epoch)
+                    tilt_weight=tilt_weight, huber_delta=huber_delta, mirror=mirror, on_epoch=on_epoch,
+                    threads=threads)
     finally:
         torch.set_num_threads(caller_threads)
 
 
 def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind, rng, device, optimizer, weight,
-         tilt_weight, huber_delta, mirror, on_epoch):
+         tilt_weight, huber_delta, mirror, on_epoch, threads):
     """`fit`'s loop, on the torch threads `fit` has set."""
     import torch
 
+    from learn_hil.policy.fit_kernel import fit_outputs
     from learn_hil.train.mirror import TorchMirror
 
     actor.train()
@@ -266,10 +273,11 @@ def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind,
             rows = idx
             if mirror:  # each sample replaced by its mirror image with probability 1/2
                 rows = idx + m * torch.from_numpy(rng.random(len(idx)) < 0.5).to(device)
-            x, y = x_all[rows], y_all[rows]
-            raw, _ = actor(x)
-            loss = imitation_loss(raw, y, loss_kind, None if w_all is None else w_all[idx], tilt_weight,
-                                  huber_delta)
+            # (index_select: the rows at a time, twice as fast as indexing, which goes element by element)
+            x, y = torch.index_select(x_all, 0, rows), torch.index_select(y_all, 0, rows)
+            raw = fit_outputs(actor, x, threads)
+            loss = imitation_loss(raw, y, loss_kind, None if w_all is None else torch.index_select(w_all, 0, idx),
+                                  tilt_weight, huber_delta)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
@@ -396,10 +404,11 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
 
 
 def new_optimizer(actor, lr: float, weight_decay: float):
-    """The fitting step's optimiser over `actor`'s parameters: Adam, fresh."""
+    """The fitting step's optimiser over `actor`'s parameters: Adam, fresh, fused (one call a step: 0.25 ms
+    against 0.9 for torch's loop over the 16 tensors, on one CPU thread)."""
     import torch
 
-    return torch.optim.Adam(actor.parameters(), lr=lr, weight_decay=weight_decay)
+    return torch.optim.Adam(actor.parameters(), lr=lr, weight_decay=weight_decay, fused=True)
 
 
 def carried_optimizer(actor, state: dict, d):
@@ -407,6 +416,7 @@ def carried_optimizer(actor, state: dict, d):
     same architecture), with this recipe's (`d`: the dagger section) weight decay; `fit` sets the learning rate."""
     optimizer = new_optimizer(actor, d.lr, d.weight_decay)
     optimizer.load_state_dict(state)
-    for group in optimizer.param_groups:
+    for group in optimizer.param_groups:  # (the state's own options replace new_optimizer's, fused included)
         group["weight_decay"] = d.weight_decay
+        group["fused"], group["foreach"] = True, None
     return optimizer

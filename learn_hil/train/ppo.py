@@ -164,6 +164,7 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
     import torch
 
     from learn_hil.onboard.observation import build_observation
+    from learn_hil.policy.fit_kernel import fit_outputs
     from learn_hil.policy.model import LearnCritic
     from learn_hil.sim.simulator import Simulator
     from learn_hil.train.config import expert_config
@@ -268,7 +269,7 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
                 v_loss = torch.mean((v - rt_) ** 2)
                 loss = 0.5 * v_loss
                 if not warmup:
-                    mean, _ = actor(o_)
+                    mean = fit_outputs(actor, o_, torch.get_num_threads())
                     dist = torch.distributions.Normal(mean, log_std.exp())
                     ratio = torch.exp(dist.log_prob(a_).sum(-1) - lp_)
                     pg = -torch.min(ratio * ad_, torch.clamp(ratio, 1 - p.clip, 1 + p.clip) * ad_).mean()
@@ -279,7 +280,7 @@ def run_ppo(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Calla
                         if replay is not None:  # or a minibatch of the replay
                             r_obs, r_tgt = replay.take(rng.integers(0, len(replay), len(idx)))
                             r_w = sample_weights(r_obs, cfg.dagger)
-                            bc_mean, _ = actor(torch.from_numpy(r_obs).to(device))
+                            bc_mean = fit_outputs(actor, torch.from_numpy(r_obs).to(device), torch.get_num_threads())
                             bc_tgt = torch.from_numpy(r_tgt).to(device)
                             bc_wt = None if r_w is None else torch.from_numpy(r_w).to(device)
                         bc = imitation_loss(bc_mean, bc_tgt, cfg.dagger.loss, weight=bc_wt,

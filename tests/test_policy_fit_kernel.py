@@ -1,0 +1,118 @@
+"""The fitting loop's compiled actor (learn_hil/native/actor_fit.c via learn_hil.policy.fit_kernel) against torch's
+autograd of LearnActor: the raw outputs and every parameter's gradient."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import torch
+
+from learn_hil.policy import fit_kernel
+from learn_hil.policy.fit_kernel import applies, fit_outputs, torch_only
+from learn_hil.policy.model import LearnActor
+
+
+def _actor(hidden: int, seed: int, gain: float = 1.0) -> LearnActor:
+    torch.manual_seed(seed)
+    actor = LearnActor(hidden)
+    actor.set_normalization(torch.randn(62) * 0.3, torch.rand(62) + 0.5)
+    if gain != 1.0:
+        with torch.no_grad():
+            for p in actor.parameters():
+                p.mul_(gain)
+    return actor
+
+
+def _outputs_and_grads(actor, obs, probe, threads, kernel: bool):
+    actor.zero_grad(set_to_none=True)
+    if kernel:
+        raw = fit_outputs(actor, obs, threads)
+    else:
+        with torch_only():
+            raw = fit_outputs(actor, obs, threads)
+    (raw * probe).sum().backward()
+    return raw.detach(), [p.grad.clone() for p in actor.parameters()]
+
+
+@pytest.mark.parametrize("hidden", [16, 32, 64, 5])
+@pytest.mark.parametrize("n", [1, 37, 300])
+def test_kernel_outputs_and_gradients_match_torch(hidden, n):
+    actor = _actor(hidden, seed=hidden + n)
+    obs = torch.randn(n, 62) * 2.0
+    probe = torch.randn(n, 4)
+    want_raw, want = _outputs_and_grads(actor, obs, probe, 1, kernel=False)
+    for threads in (1, 2):
+        raw, got = _outputs_and_grads(actor, obs, probe, threads, kernel=True)
+        torch.testing.assert_close(raw, want_raw, rtol=0, atol=2e-6)
+        for (name, _), g, w in zip(actor.named_parameters(), got, want, strict=True):
+            scale = w.abs().max().item()
+            assert (g - w).abs().max().item() <= 1e-5 * max(scale, 1.0), name
+
+
+def test_saturated_tanh_and_peaked_attention_are_as_close_to_float64_as_torch_is():
+    """Weights 40 times the initial ones: most tanh beyond 9 (exactly +-1), attention scores spread by hundreds
+    (exp underflows), LayerNorm on large sums. Such a net amplifies float32 rounding, torch's too: the kernel is held
+    to within 5 times torch's float32 error against the float64 module."""
+    actor = _actor(32, seed=3, gain=40.0)
+    obs = torch.randn(200, 62) * 3.0
+    probe = torch.randn(200, 4)
+    torch_raw, torch_grads = _outputs_and_grads(actor, obs, probe, 1, kernel=False)
+    raw, grads = _outputs_and_grads(actor, obs, probe, 2, kernel=True)
+    exact = copy.deepcopy(actor).double()
+    exact_raw = exact(obs.double())[0]
+    (exact_raw * probe.double()).sum().backward()
+
+    def error(x, want):
+        return (x.double() - want).abs().max().item()
+
+    assert torch.isfinite(raw).all() and all(torch.isfinite(g).all() for g in grads)
+    assert error(raw, exact_raw) <= 5 * error(torch_raw, exact_raw.detach())
+    for (name, p), g, t in zip(exact.named_parameters(), grads, torch_grads, strict=True):
+        assert error(g, p.grad) <= 5 * error(t, p.grad) + 1e-6 * p.grad.abs().max().item(), name
+
+
+def test_forward_is_bit_for_bit_the_same_on_any_thread_count():
+    """A sample's outputs never depend on how the tiles were shared; the gradient sums only in their rounding."""
+    actor = _actor(32, seed=5)
+    obs = torch.randn(1000, 62)
+    probe = torch.randn(1000, 4)
+    raw1, g1 = _outputs_and_grads(actor, obs, probe, 1, kernel=True)
+    raw3, g3 = _outputs_and_grads(actor, obs, probe, 3, kernel=True)
+    assert torch.equal(raw1, raw3)
+    for a, b in zip(g1, g3, strict=True):
+        assert (a - b).abs().max().item() <= 1e-5 * max(b.abs().max().item(), 1.0)
+    raw1b, g1b = _outputs_and_grads(actor, obs, probe, 1, kernel=True)
+    assert torch.equal(raw1, raw1b) and all(torch.equal(a, b) for a, b in zip(g1, g1b, strict=True))
+
+
+def test_the_kernel_applies_only_where_a_gradient_of_a_cpu_float32_learn_actor_is_wanted():
+    actor = _actor(16, seed=0)
+    obs = torch.randn(4, 62)
+    assert applies(actor, obs)
+    with torch.no_grad():
+        assert not applies(actor, obs)
+    assert not applies(actor, obs.double())
+    assert not applies(copy.deepcopy(actor).double(), obs.double())
+    frozen = _actor(16, seed=0).requires_grad_(False)
+    assert not applies(frozen, obs)
+
+    class Wider(LearnActor):
+        pass
+
+    assert not applies(Wider(16), obs)
+    with torch_only():
+        assert not applies(actor, obs)
+    assert applies(actor, obs)
+    # where it does not apply, fit_outputs is the module itself, bit for bit
+    with torch.no_grad():
+        assert torch.equal(fit_outputs(actor, obs, 2), actor(obs)[0])
+
+
+def test_the_cache_is_reused_not_leaked():
+    actor = _actor(16, seed=1)
+    obs = torch.randn(64, 62)
+    fit_kernel._POOL.clear()
+    for _ in range(5):
+        fit_outputs(actor, obs, 2).sum().backward()
+    assert sum(len(v) for v in fit_kernel._POOL.values()) == 1
