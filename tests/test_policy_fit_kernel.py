@@ -116,3 +116,56 @@ def test_the_cache_is_reused_not_leaked():
     for _ in range(5):
         fit_outputs(actor, obs, 2).sum().backward()
     assert sum(len(v) for v in fit_kernel._POOL.values()) == 1
+
+
+def _one_target_library(tmp_path, target: str):
+    """actor_fit.c built for one target only (FIT_ONE_TARGET), loaded with the kernels' signatures."""
+    import ctypes
+    import platform
+
+    from learn_hil.firmware.build import HOST_CC, find_compiler, run_compiler
+    from learn_hil.native import _SIGNATURES, CFLAGS, NATIVE_DIR
+
+    if platform.machine() != "x86_64":
+        pytest.skip("the clones are x86-64 targets")
+    lib = tmp_path / f"libfit-{target.replace('=', '-')}.so"
+    run_compiler([find_compiler(HOST_CC, "the test"), *CFLAGS, f'-DFIT_ONE_TARGET="{target}"', "-shared", "-o",
+                  str(lib), str(NATIVE_DIR / "actor_fit.c"), "-lm"], tmp_path, "actor_fit.c one-target build")
+    loaded = ctypes.CDLL(str(lib))
+    for name in ("actorFitCacheFloats", "actorFitForward", "actorFitBackward"):
+        fn = getattr(loaded, name)
+        fn.restype, fn.argtypes = _SIGNATURES[name]
+    return loaded
+
+
+def _run_library(lib, actor, obs, d_raw):
+    from learn_hil.native import ptr
+
+    tensors = [t.detach().contiguous() for t in fit_kernel._tensors(actor)]
+    n = obs.shape[0]
+    cache = torch.empty(lib.actorFitCacheFloats(n, 62, actor.hidden))
+    raw = torch.empty(n, 4)
+    grads = [torch.empty_like(p) for p in tensors[:-2]]
+    assert lib.actorFitForward(n, actor.hidden, 2, ptr(fit_kernel._DIMS), fit_kernel._pointers(tensors),
+                               obs.data_ptr(), cache.data_ptr(), raw.data_ptr()) == 0
+    assert lib.actorFitBackward(n, actor.hidden, 2, ptr(fit_kernel._DIMS), fit_kernel._pointers(tensors),
+                                cache.data_ptr(), d_raw.data_ptr(), fit_kernel._pointers(grads)) == 0
+    return raw, grads
+
+
+def test_avx2_and_avx512_builds_give_the_same_bits(tmp_path):
+    """No sum is left to the vectoriser (actor_fit.c): the x86-64-v3 and -v4 targets, 8 and 16 floats a register,
+    compute the same outputs and gradients to the last bit."""
+    flags = open("/proc/cpuinfo").read()
+    if " avx512f " not in flags or " avx2 " not in flags:
+        pytest.skip("this CPU runs only one of the two targets")
+    actor = _actor(32, seed=7)
+    obs = torch.randn(500, 62)
+    d_raw = torch.randn(500, 4)
+    v3 = _run_library(_one_target_library(tmp_path, "arch=x86-64-v3"), actor, obs, d_raw)
+    v4 = _run_library(_one_target_library(tmp_path, "arch=x86-64-v4"), actor, obs, d_raw)
+    assert torch.equal(v3[0], v4[0])
+    assert all(torch.equal(a, b) for a, b in zip(v3[1], v4[1], strict=True))
+    # and the library the fit loads computes them too (its clone for this CPU, v4)
+    raw, grads = _outputs_and_grads(actor, obs, d_raw, 2, kernel=True)
+    assert torch.equal(raw, v4[0]) and all(torch.equal(a, b) for a, b in zip(grads, v4[1], strict=True))

@@ -12,11 +12,14 @@
  *
  * Layout: every activation is sample-major, as torch holds it: tokens (rows, 3, h) with rows = samples. A linear
  * layer's inner loop runs over its contiguous output (forward, transposed weights), its input (input gradient) or its
- * weight row (weight gradient), never a reduction, so the compiler vectorises it without reordering a sum: the
- * results are the same bit for bit on every x86-64 clone (and with -ffp-contract=off, without FMA).
+ * weight row (weight gradient), holding FIT_ROWS x FIT_LANES sums in vector registers; a dot product over h sums
+ * FIT_LANES lanes, then the lanes in order. No sum is left for the compiler to reorder, so the vector width does not
+ * change a result: the x86-64-v3 and -v4 clones (AVX2 and AVX-512, both with FMA: this file contracts a * b + c)
+ * give the same bits (tests/test_policy_fit_kernel.py builds each with FIT_ONE_TARGET); the default clone (no FMA)
+ * rounds each product, about 1e-7 apart.
  *
- * tanh and exp are this file's own (fitTanh, fitExp; libm's are scalar calls): within 2 float32 ulp of exp and
- * 2e-7 absolute of tanh.
+ * tanh and exp are this file's own (fitTanh, fitExp; libm's are scalar calls): exp within 0.9 float32 ulp over
+ * [-87, 0], tanh within 2.1e-7 absolute (4e-7 relative), measured against double precision on a grid of 1e-4 and 1e-5.
  */
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("O3", "fp-contract=fast")
@@ -26,7 +29,9 @@
 
 #include "common.h"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(FIT_ONE_TARGET) /* one target only (the tests' builds), e.g. -DFIT_ONE_TARGET='"arch=x86-64-v3"' */
+#define FIT_CLONES __attribute__((target(FIT_ONE_TARGET)))
+#elif defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define FIT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define FIT_CLONES
