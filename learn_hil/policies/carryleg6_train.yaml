@@ -7,7 +7,7 @@
 # d19673a8. Swap Goal, 50 trials per sweep seed: seeds 0-7 0.868 / 0.930 / 0.900 / 0.950 / 0.958 / 0.920 / 0.902 /
 # 0.885 (mean 0.914), seeds 8-15 0.930 / 0.917 / 0.915 / 0.920 / 0.920 / 0.907 / 0.880 / 0.900 (0.911); over the 16
 # 0.913: level with cf911843 (paired -0.001, standard error 0.005), -0.006 against 3ea4d7f4, 0.059 below the SBC.
-# With the attention kernel in the fit (the code since, other rounding: another draw) the same command gives 763d5451
+# With the attention kernel in the fit (the twenty-fifth session's code, other rounding: another draw) the same command gives 763d5451
 # in 12.0 min, 0.909 (-0.004 against d19673a8, standard error 0.006); with the kernel also in the rollouts (a first
 # version) e3c8bae8, 0.900. A sixth leg does not buy what the 10-epoch legs do. Not shipped.
 chain:
