@@ -18,7 +18,8 @@
 # With the fit kernel (learn_hil/native/actor_fit.c, twenty-sixth session, --no-eval): 63.6 min (15.2 + 7.9 + 11.7 +
 # 15.9 + 12.9; the fit 32.9 min against 53.8, the rollouts slower with the machine that hour), 6e17b872 -> 5ca78846 ->
 # 977276ae -> ea10b07a -> a1d36c81, which flies Swap Goal 0.886 over sweep seeds 0-15 (0.876 / 0.895): -0.027 against
-# cf911843 (standard error 0.006, lower on 14); a leg with the kernel flies as torch's do, so likely a draw (default_eval.md).
+# cf911843 (standard error 0.006, lower on 14); a leg with the kernel flies as torch's do, so likely a draw
+# (default_eval.md).
 chain:
   - halfleg1_train.yaml
   - halfleg2_train.yaml
