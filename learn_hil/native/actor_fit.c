@@ -359,8 +359,6 @@ FIT_CLONES static void fitTileForward(const FitNet *net, int32_t rows, const flo
 /* The gradient sums of one thread, laid out as the parameters (FitGrads.at[P_*]). */
 typedef struct {
   float *at[FIT_PARAMS];
-  int64_t size[FIT_PARAMS];
-  float *block;
 } FitGrads;
 
 /* scratch of a tile's backward pass, FIT_TILE rows of each */
@@ -556,7 +554,8 @@ static float *fitNet(FitNet *net, int32_t h, const int32_t *dims, const float *c
   return block;
 }
 
-/* run `body` over the tiles on `threads` threads (the caller's is one); returns 0, or -1 when out of memory */
+/* run `body` over the tiles on `threads` threads (the caller's is one, none more than tiles); returns the
+ * threads used */
 static int fitRun(FitJob *jobs, int32_t threads, int32_t n, void *(*body)(void *)) {
   int32_t tiles = (n + FIT_TILE - 1) / FIT_TILE;
   if (threads > tiles) threads = tiles > 0 ? tiles : 1;
@@ -627,7 +626,6 @@ int32_t actorFitBackward(int32_t n, int32_t h, int32_t threads, const int32_t *d
     float *at = mine + work;
     for (int i = 0; i < FIT_PARAMS; i++) {
       jobs[w].grads.at[i] = at;
-      jobs[w].grads.size[i] = size[i];
       at += size[i];
     }
   }

@@ -1,13 +1,13 @@
 """The fitting loop's LearnActor, forward and backward, as one compiled kernel (`learn_hil/native/actor_fit.c`).
 
-`fit_outputs(actor, obs)` is `actor(obs)[0]`, the raw outputs (B, 4), differentiable in the actor's parameters, for
-the DAgger fit: where it applies (`applies`: a LearnActor on the CPU in float32 and a gradient wanted) it runs the
-kernel, one call forward and one backward over the minibatch on torch's thread count; everywhere else the module
-itself. Inference (rollouts, experiments, replays, the fleet's Python policy) never comes here: it flies torch's
+`fit_outputs(actor, obs, threads)` is `actor(obs)[0]`, the raw outputs (B, 4), differentiable in the actor's
+parameters, for the DAgger and PPO fits: where it applies (`applies`: a LearnActor on the CPU in float32 and a gradient
+wanted) it runs the kernel, one call forward and one backward over the minibatch on `threads` threads; everywhere
+else the module itself. Inference (rollouts, experiments, replays, the fleet's Python policy) never comes here: it flies torch's
 expressions as before.
 
 The kernel and torch compute the same equations (`learn_hil.policy.model`) in float32, summed in other orders and
-with the kernel's own tanh and exp (within 2e-7 of libm's): they agree to about 1e-6, gradients included
+with the kernel's own tanh and exp (within 2.1e-7 and 0.9 ulp): they agree to about 1e-6, gradients included
 (tests/test_policy_fit_kernel.py). Unlike torch's, the kernel's results do not depend on the CPU's vector width.
 
 Why: at the fit's 2,048-sample minibatches of 32-wide layers torch's time goes to per-operation costs (about 60
