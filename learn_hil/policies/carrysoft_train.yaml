@@ -1,0 +1,13 @@
+# The carry chain at full epochs (carryfull_train.yaml) carrying only from the expert's change on: the from-scratch
+# chain's legs 3-5 (the soft-fallback expert) from its committed leg 2, 1d734f6b (scratchmirrorleg2_1d734f6b.pt),
+# each later leg starting with the samples the leg before it ended with (twenty-seventh session):
+#   OMP_NUM_THREADS=1 learn-hil train learn_hil/policies/carrysoft_train.yaml --out /work/train_carrysoft --workers 2
+# Why: every chain that carried its samples from leg 1 lost narrow gaps the uncarried chains fly (the gap test at
+# 0.2 m: aab2d91e 9 of 20, a1d36c81 0 of 20, cf911843 0 of 20 and 0 at 0.3 m; 80809408 and 064b13d5 20 of 20). The
+# guess: legs 1-2's labels (no soft fallback: the last safe acceleration held where the QP is infeasible, as near a
+# narrow gap's cylinders) and their students' states stay in the carried samples of legs 3-5.
+chain:
+  - scratchsoftleg3_train.yaml
+  - scratchsoftleg4_train.yaml
+  - default_train.yaml
+carry_dataset: true
