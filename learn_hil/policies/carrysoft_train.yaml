@@ -11,3 +11,8 @@ chain:
   - scratchsoftleg4_train.yaml
   - default_train.yaml
 carry_dataset: true
+# Result (--workers 2 --no-eval; leg 1 beside a CI run): 15.7 + 15.3 + 14.7 = 45.7 min, 1d734f6b -> 66905f0e ->
+# 07bd0ffb -> b89d7ff9 (carrysoft_b89d7ff9.pt). The gap test: 1.00 / 1.00 / 1.00 / 0.95 / 1.00 at 0.6-0.2 m (one hit
+# at 0.3 m), the narrow gaps back. Swap Goal, sweep seeds 0-3 only (time): 0.895 / 0.902 / 0.900 / 0.943, mean 0.910:
+# -0.011 against aab2d91e (standard error 0.003, lower on 4), -0.021 against 80809408, level with 3ea4d7f4. So the
+# gaps come back with the early legs left out of the carrying, and so does the Swap Goal deficit. Not shipped.
