@@ -17,18 +17,6 @@
 # 0.980 each; hover 0.016 / 0.016 m; the bilateral swap in sim 0.417 (80809408: 0.125).
 # Not shipped: the gap test's 0.2 m gap passes 9 of 20 (the 11 others hit a cylinder), where 80809408 passes 20 of
 # 20 with the same code; 0.6-0.3 m 20 of 20 (default_eval.md).
-# The recipe of the shipped policy learn_hil/policies/default.pt (aab2d91e, shipped 2026-12-21, twenty-seventh
-# session); default_chain.json is its run's chain.json, the paths cut to file names (a test holds the committed leg
-# recipes to its digests). Time (AMD EPYC with AVX-512, 2 cores, --workers 2 --no-eval, nothing else running):
-# 14.1 + 13.9 + 12.7 + 12.7 + 12.9 = 66.4 min from nothing (the fit 44.3 min, the rollouts 33.6 worker-minutes; the
-# machine ran rollouts at about the twenty-second session's pace, leg 1's expert-only first iteration at 40,700
-# drone-steps a second). Legs 2121f49d -> 1b117a3e -> 045aa35e -> fd81167f -> aab2d91e, each later leg starting with
-# 1.00-1.09 M carried samples.
-# Result, Swap Goal, 50 trials per sweep seed: seeds 0-7 0.905 / 0.905 / 0.915 / 0.960 / 0.945 / 0.948 / 0.925 /
-# 0.930, mean 0.929; seeds 8-15 0.958 / 0.935 / 0.955 / 0.945 / 0.948 / 0.945 / 0.887 / 0.915, mean 0.936; over the
-# 16 0.933. Paired by seed: +0.002 against the previous default 80809408 (standard error 0.005, lower on 8), +0.019
-# against the half-epoch carry chain's cf911843 (standard error 0.007, lower on 3), +0.014 against the 10-epoch
-# rebuild 3ea4d7f4, 0.039 below the SBC (standard error 0.006): inside issue 8's 0.05 (default_eval.md).
 chain:
   - scratchmirror_train.yaml
   - scratchmirrorleg2_train.yaml
