@@ -17,6 +17,7 @@
 # 0.980 each; hover 0.016 / 0.016 m; the bilateral swap in sim 0.417 (80809408: 0.125).
 # Not shipped: the gap test's 0.2 m gap passes 9 of 20 (the 11 others hit a cylinder), where 80809408 passes 20 of
 # 20 with the same code; 0.6-0.3 m 20 of 20 (default_eval.md).
+# Its average is the warm start of the shipped policy's leg, carryfullleg6_train.yaml (4e53e8a3, every gap 20 of 20).
 chain:
   - scratchmirror_train.yaml
   - scratchmirrorleg2_train.yaml

@@ -16,3 +16,4 @@ carry_dataset: true
 # at 0.3 m), the narrow gaps back. Swap Goal, sweep seeds 0-3 only (time): 0.895 / 0.902 / 0.900 / 0.943, mean 0.910:
 # -0.011 against aab2d91e (standard error 0.003, lower on 4), -0.021 against 80809408, level with 3ea4d7f4. So the
 # gaps come back with the early legs left out of the carrying, and so does the Swap Goal deficit. Not shipped.
+# The labels are not the cause: carrysoftall_train.yaml (the soft fallback in every leg, all carried) loses gaps too.

@@ -1,4 +1,5 @@
-# The recipe of the shipped policy learn_hil/policies/default.pt (hash 80809408): the fifth leg of the from-scratch
+# The recipe of the previous default 80809408 (scratchchain_80809408.pt, shipped 2026-12-20 to 2026-12-21; the
+# shipped default.pt is carryfullleg6_train.yaml, this recipe from aab2d91e): the fifth leg of the from-scratch
 # mirrored chain (scratchchain_train.yaml: scratchmirror_train.yaml -> scratchmirrorleg2_train.yaml ->
 # scratchsoftleg3_train.yaml -> scratchsoftleg4_train.yaml -> this file), the fourth leg's recipe once more from its
 # average 064b13d5 (scratchsoftleg4_064b13d5.pt) with a new seed (named scratchsoftleg5_train.yaml until it shipped,
