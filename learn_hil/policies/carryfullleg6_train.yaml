@@ -15,4 +15,5 @@ init_checkpoint_hash: aab2d91e
 # seeds 0-7 0.927 / 0.948 / 0.917 / 0.970 / 0.968 / 0.948 / 0.912 / 0.910 (0.938), seeds 8-15 0.955 / 0.948 / 0.983 /
 # 0.955 / 0.955 / 0.950 / 0.940 / 0.948 (0.954); over the 16 0.946: +0.013 against aab2d91e (paired, standard error
 # 0.005), +0.016 against 80809408 (standard error 0.006), 0.026 below the SBC (standard error 0.007). Straight Line
-# seeds 0 and 1: 1.000 / 1.000 each; hover 0.014 / 0.013 m; the bilateral swap in sim 0.017 (default_eval.md).
+# seeds 0 and 1: 1.000 / 1.000 each; hover 0.014 / 0.013 m; the comm sweep 1.000 / 1.000 at 50-5 Hz; the bilateral
+# swap in sim 0.017 (default_eval.md).
