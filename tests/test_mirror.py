@@ -4,7 +4,6 @@ a mission flown in a mirror gives the mirrored observations and the permuted exp
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -13,13 +12,14 @@ from learn_hil.control import SBCController
 from learn_hil.mission import Cylinder
 from learn_hil.onboard import layout
 from learn_hil.onboard.observation import build_observation
+from learn_hil.policy.checkpoint import DEFAULT_RECIPE_FILE
 from learn_hil.sim.radio import RadioConfig
 from learn_hil.sim.simulator import Simulator
 from learn_hil.sim.world import make_scenario, mission_obstacles
 from learn_hil.train.config import expert_config, load_config
 from learn_hil.train.mirror import ACTION_INDEX, OBS_INDEX, TorchMirror, mirror_observation, mirror_thrusts
 
-SHIPPED_RECIPE = Path(__file__).resolve().parents[1] / "learn_hil" / "policies" / "default_train.yaml"
+SHIPPED_RECIPE = DEFAULT_RECIPE_FILE  # the shipped policy's recipe: its training expert
 
 
 def mirrored_mission(mission):

@@ -7,9 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from learn_hil.policy.checkpoint import DEFAULT_RECIPE_FILE
+
 ROOT = Path(__file__).resolve().parents[1]
 HEADER = ROOT / "firmware_app" / "src" / "learn_weights.h"
-SHIPPED_RECIPE = "carryfullleg6_train.yaml"  # the recipe of default.pt (from the committed carryfull_aab2d91e.pt)
 
 
 def _shipped():
@@ -39,17 +40,17 @@ def test_shipped_checkpoint_records_its_training_config_and_is_small():
     path, _, meta, _ = _shipped()
     assert Path(path).stat().st_size < 200_000
     assert meta, "checkpoint carries no training metadata"
-    assert (ROOT / "learn_hil" / "policies" / SHIPPED_RECIPE).is_file()
+    assert DEFAULT_RECIPE_FILE.is_file()
 
 
 def test_the_shipped_checkpoint_was_trained_by_its_recipe():
-    """SHIPPED_RECIPE is the exact recipe of default.pt: every key the checkpoint recorded at training time
+    """DEFAULT_RECIPE_FILE is the exact recipe of default.pt: every key the checkpoint recorded at training time
     has the recipe's resolved value (keys added to the config since then are absent from older records), with
     the same seed and the same warm start by hash."""
     from learn_hil.train.config import _merged, load_config
 
     _, _, meta, _ = _shipped()
-    recipe = load_config(ROOT / "learn_hil" / "policies" / SHIPPED_RECIPE)
+    recipe = load_config(DEFAULT_RECIPE_FILE)
     recorded, resolved = dict(meta["config"]), recipe.to_dict()
     for config in (recorded, resolved):
         config.pop("init_checkpoint")  # paths; the hash below pins the file

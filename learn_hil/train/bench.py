@@ -17,13 +17,13 @@ import numpy as np
 def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_steps: int | None = None) -> dict:
     import torch
 
-    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
+    from learn_hil.policy.checkpoint import DEFAULT_RECIPE_FILE, default_checkpoint_path, load_checkpoint
     from learn_hil.train.config import load_config
     from learn_hil.train.dagger import rollout_kwargs
     from learn_hil.train.rollout import fly_rollouts, plan_rollout, rollout_pool, sample_batch
 
     torch.set_num_threads(1)
-    cfg = load_config(DEFAULT_POLICY_FILE.with_name("default_train.yaml"))
+    cfg = load_config(DEFAULT_RECIPE_FILE)
     d = cfg.dagger
     actor, _ = load_checkpoint(default_checkpoint_path())
     rng = np.random.default_rng(seed)
@@ -63,12 +63,12 @@ def run_fit_bench(*, steps: int = 40, seed: int = 0, rounds: int = KERNEL_ROUNDS
     samples fitted once in the recipe's minibatch and in `MINIBATCH_FACTORS` times it (where that fits in them).
     `kernel[threads]`: the fit with torch's autograd of the actor (the baseline) and with the kernel, on one thread
     and on `FIT_THREADS`, the median of `rounds` alternations of each."""
-    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, default_checkpoint_path, load_checkpoint
+    from learn_hil.policy.checkpoint import DEFAULT_RECIPE_FILE, default_checkpoint_path, load_checkpoint
     from learn_hil.train.config import load_config
     from learn_hil.train.dagger import FIT_THREADS, rollout_kwargs, sample_weights
     from learn_hil.train.rollout import fly_rollouts, plan_rollout, sample_batch
 
-    cfg = load_config(DEFAULT_POLICY_FILE.with_name("default_train.yaml"))
+    cfg = load_config(DEFAULT_RECIPE_FILE)
     d = cfg.dagger
     actor, _ = load_checkpoint(default_checkpoint_path())
     rng = np.random.default_rng(seed)
