@@ -106,8 +106,9 @@ def test_a_stopped_carry_chain_resumes_where_it_ended_bit_for_bit(tmp_path):
 
 
 def test_resume_refuses_another_recipe_a_lost_dataset_or_a_lost_average(tmp_path):
-    """resume keeps a leg only if it was trained from the same resolved recipe, with the same carry_dataset, its
-    average still hashes as recorded, and (carrying) its dataset.npz holds its samples."""
+    """resume keeps a leg only if it was trained from the same resolved recipe, started with the leg before's
+    samples where this chain's carry_dataset says, its average still hashes as recorded, and (carrying) its
+    dataset.npz holds its samples."""
     from learn_hil.train.chain import train_chain
     from learn_hil.train.config import TrainConfigError
     from learn_hil.train.dagger import Dataset
@@ -116,9 +117,6 @@ def test_resume_refuses_another_recipe_a_lost_dataset_or_a_lost_average(tmp_path
     (tmp_path / "one.yaml").write_text("chain: [leg1.yaml]\ncarry_dataset: true\n")
     (tmp_path / "chain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
     train_chain(tmp_path / "one.yaml", tmp_path / "out", evaluate=False, max_steps=30)
-    (tmp_path / "plain.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\n")
-    with pytest.raises(TrainConfigError, match="carry_dataset is True"):
-        train_chain(tmp_path / "plain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
     (tmp_path / "dataset.npz").write_bytes((tmp_path / "out" / "leg1" / "dataset.npz").read_bytes())
     (tmp_path / "out" / "leg1" / "dataset.npz").unlink()
     with pytest.raises(TrainConfigError, match="dataset.npz: not found"):
@@ -141,6 +139,34 @@ def test_resume_refuses_another_recipe_a_lost_dataset_or_a_lost_average(tmp_path
     (tmp_path / "out" / "leg1" / "average.pt").unlink()
     with pytest.raises(TrainConfigError, match="leg 1's average .* is missing or no longer hashes to"):
         train_chain(tmp_path / "chain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+
+
+def test_a_chain_can_carry_into_some_legs_and_end_with_a_leg_of_its_own_samples(tmp_path):
+    """carry_dataset: [2]: leg 2 starts with leg 1's samples, leg 3 with none, and leg 3 is the same weights as
+    leg 3 trained alone from the chain's leg 2; resume checks each kept leg's carrying against the recipe's, so a
+    carried chain's legs 1-2 are kept under [2] and refused where the recipe says leg 2 was not carried."""
+    from learn_hil.train.chain import train_chain
+    from learn_hil.train.config import TrainConfigError
+    from learn_hil.train.trainer import train
+
+    _write_legs(tmp_path)
+    (tmp_path / "two.yaml").write_text("chain: [leg1.yaml, leg2.yaml]\ncarry_dataset: true\n")
+    two = train_chain(tmp_path / "two.yaml", tmp_path / "out", evaluate=False, max_steps=30)
+    (tmp_path / "three.yaml").write_text("chain: [leg1.yaml, leg2.yaml, leg2.yaml]\ncarry_dataset: [2]\n")
+    whole = train_chain(tmp_path / "three.yaml", tmp_path / "whole", evaluate=False, max_steps=30)
+    assert whole["carry_dataset"] == [2]
+    assert [leg["hash"] for leg in whole["legs"][:2]] == [leg["hash"] for leg in two["legs"]]
+    assert whole["legs"][1]["carried_samples"] > 0 and whole["legs"][2]["carried_samples"] == 0
+    assert not any((tmp_path / "whole" / f"leg{k}" / "dataset.npz").exists() for k in (1, 2, 3))
+    (tmp_path / "leg3.yaml").write_text(TINY_DAGGER.format(seed=4) + "init_checkpoint: whole/leg2/average.pt\n")
+    alone = train(load_config(tmp_path / "leg3.yaml"), tmp_path / "leg3_alone", max_steps=30, evaluate=False)
+    assert whole["legs"][2]["hash"] == alone["average"]["hash"] != whole["legs"][1]["hash"]
+
+    resumed = train_chain(tmp_path / "three.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
+    assert [leg["hash"] for leg in resumed["legs"]] == [leg["hash"] for leg in whole["legs"]]
+    (tmp_path / "plain.yaml").write_text("chain: [leg1.yaml, leg2.yaml, leg2.yaml]\n")
+    with pytest.raises(TrainConfigError, match="leg 2 started with leg 1's samples"):
+        train_chain(tmp_path / "plain.yaml", tmp_path / "out", evaluate=False, max_steps=30, resume=True)
 
 
 def test_a_chain_that_carries_the_optimizer_goes_on_with_the_adam_state_the_leg_before_ended_with(tmp_path):
@@ -281,7 +307,11 @@ def test_the_committed_from_scratch_chain_names_the_committed_legs():
 @pytest.mark.parametrize("chain, leg1, match", [
     ("chain: [leg1.yaml]\nseed: 3\n", None, "seed: a chain recipe holds only `chain:`"),
     ("chain: []\n", None, "chain: expected a non-empty list"),
-    ("chain: [leg1.yaml]\ncarry_dataset: 1\n", None, "carry_dataset: expected true or false, got 1"),
+    ("chain: [leg1.yaml]\ncarry_dataset: 1\n", None, "carry_dataset: expected true, false or a list of leg numbers"),
+    ("chain: [leg1.yaml, leg1.yaml]\ncarry_dataset: [1]\n", None, "each once, from 2 to 2 (the chain's legs are"),
+    ("chain: [leg1.yaml, leg1.yaml]\ncarry_dataset: [3]\n", None, "from 2 to 2 (the chain's legs are numbered"),
+    ("chain: [leg1.yaml, leg1.yaml]\ncarry_dataset: [2, 2]\n", None, "each once, from 2 to 2"),
+    ("chain: [leg1.yaml, leg1.yaml]\ncarry_dataset: []\n", None, "carry_dataset: expected true, false or a list"),
     ("chain: [leg1.yaml]\ncarry_optimizer: yes please\n", None, "carry_optimizer: expected true or false, got"),
     ("chain: [nope.yaml]\n", None, "leg 1 nope.yaml not found"),
     ("chain: [leg1.yaml, leg1.yaml]\n", "seed: 3\ndagger: {iterations: 2}\n", "dagger.average_from: leg 1 of"),

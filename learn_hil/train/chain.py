@@ -13,7 +13,9 @@ With `carry_dataset: true` every later leg also starts with the DAgger dataset t
 recent window and reservoir, labelled by the same expert), under its own `max_samples` and `reservoir_samples`: its
 first iterations then fit the earlier legs' samples too, not only their own. Such a leg cannot be rebuilt alone;
 the chain writes those samples to `out/leg<k>/dataset.npz` after every leg, keeping only the latest leg's (about
-290 MB at 1.1 M samples).
+290 MB at 1.1 M samples). `carry_dataset: [2, 3, 4, 5]` carries only into the legs named (numbered from 1, each
+after the first): the others start with a fresh dataset, so a chain can carry its early legs and end with a leg that
+fits only its own samples (carryfullchain_train.yaml).
 
 With `carry_optimizer: true` every later leg also starts its Adam optimiser from the state (the moment estimates and
 step count) the leg before ended with, instead of afresh, under its own learning rate schedule and weight decay. The
@@ -41,8 +43,16 @@ from learn_hil.train.config import TrainConfig, TrainConfigError, load_config
 @dataclass(frozen=True)
 class ChainRecipe:
     legs: list[Path]  # the leg recipe files, in order
-    carry_dataset: bool = False  # every later leg starts with the previous leg's DAgger dataset
+    carry_dataset: bool | tuple[int, ...] = False  # true: every later leg starts with the previous leg's DAgger
+    # dataset; a tuple: only the legs it names (numbered from 1)
     carry_optimizer: bool = False  # every later leg starts with the previous leg's Adam state
+
+
+    def carries_dataset(self, leg: int) -> bool:
+        """Whether leg `leg` (numbered from 1) starts with the DAgger dataset the leg before it ended with."""
+        if isinstance(self.carry_dataset, tuple):
+            return leg in self.carry_dataset
+        return self.carry_dataset and leg > 1
 
 
 CARRY_KEYS = ("carry_dataset", "carry_optimizer")  # a chain recipe's switches, besides `chain:`
@@ -65,13 +75,23 @@ def read_chain(path: str | Path) -> ChainRecipe | None:
     if extra:
         raise TrainConfigError(f"{path}: {extra[0]}: a chain recipe holds only `chain:` (a list of leg recipes), "
                                "`carry_dataset:` and `carry_optimizer:`; set the key in a leg's recipe")
-    for key in CARRY_KEYS:
-        if not isinstance(data.get(key, False), bool):
-            raise TrainConfigError(f"{path}: {key}: expected true or false, got {data[key]!r}")
+    if not isinstance(data.get("carry_optimizer", False), bool):
+        raise TrainConfigError(f"{path}: carry_optimizer: expected true or false, got {data['carry_optimizer']!r}")
     legs = data["chain"]
     if not isinstance(legs, list) or not legs or not all(isinstance(x, str) and x for x in legs):
         raise TrainConfigError(f"{path}: chain: expected a non-empty list of leg recipe files, got {legs!r}")
-    return ChainRecipe([path.parent / leg for leg in legs], **{key: data.get(key, False) for key in CARRY_KEYS})
+    carry = data.get("carry_dataset", False)
+    if isinstance(carry, list):
+        later = range(2, len(legs) + 1)
+        if not carry or not all(type(k) is int and k in later for k in carry) or len(set(carry)) < len(carry):
+            raise TrainConfigError(f"{path}: carry_dataset: expected true, false or a list of the legs that start "
+                                   f"with the leg before's samples, each once, from 2 to {len(legs)} (the chain's "
+                                   f"legs are numbered from 1), got {carry!r}")
+        carry = tuple(sorted(carry))
+    elif not isinstance(carry, bool):
+        raise TrainConfigError(f"{path}: carry_dataset: expected true, false or a list of leg numbers, got {carry!r}")
+    return ChainRecipe([path.parent / leg for leg in legs], carry_dataset=carry,
+                       carry_optimizer=data.get("carry_optimizer", False))
 
 
 def load_chain(path: str | Path) -> list[TrainConfig]:
@@ -103,20 +123,27 @@ def recipe_digest(cfg: TrainConfig) -> str:
 
 def _kept_legs(out: Path, legs: list[TrainConfig], recipe: ChainRecipe) -> list[dict]:
     """`resume`: the records of out/chain.json's finished legs that are this chain's first legs (the same resolved
-    recipes, the same carry_dataset and carry_optimizer), each average still on disk with its recorded hash. Raises
-    TrainConfigError."""
+    recipes, each started with the leg before's samples exactly where this chain's carry_dataset says, the same
+    carry_optimizer), each average still on disk with its recorded hash. Raises TrainConfigError."""
     from learn_hil.policy.checkpoint import read_checkpoint
 
     path = out / "chain.json"
     if not path.is_file():
         return []
     done = json.loads(path.read_text())
-    for key in CARRY_KEYS:
-        if done.get(key, False) != getattr(recipe, key):
-            raise TrainConfigError(f"--resume: {path}: {key} is {done.get(key, False)}, this chain's is "
-                                   f"{getattr(recipe, key)}; train it into another --out")
+    if done.get("carry_optimizer", False) != recipe.carry_optimizer:
+        raise TrainConfigError(f"--resume: {path}: carry_optimizer is {done.get('carry_optimizer', False)}, this "
+                               f"chain's is {recipe.carry_optimizer}; train it into another --out")
+    carry = done.get("carry_dataset", False)
+    trained = ChainRecipe([], carry_dataset=tuple(carry) if isinstance(carry, list) else carry)
     kept = []
     for record, cfg in zip(done["legs"], legs, strict=False):
+        k = record["leg"]
+        if trained.carries_dataset(k) != recipe.carries_dataset(k):
+            did = "started" if trained.carries_dataset(k) else "did not start"
+            raise TrainConfigError(f"--resume: {path}: leg {k} {did} with leg {k - 1}'s samples (carry_dataset "
+                                   f"{carry}), this chain's carry_dataset {recipe.carry_dataset!r} says otherwise; "
+                                   "train it into another --out")
         if "recipe_digest" not in record:
             raise TrainConfigError(f"--resume: {path}: leg {record['leg']} has no recipe_digest (written before "
                                    "--resume existed), so it cannot be checked; train this chain into another --out")
@@ -191,13 +218,15 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
     previous: dict | None = records[-1] if records else None
     # with carry_dataset: the DAgger dataset the previous leg ended with
     more = previous is not None and len(records) < len(legs)
-    dataset = _carried(out, previous, DATASET_FILE, "samples", Dataset.load) if carry and more else None
+    carry_next = more and recipe.carries_dataset(len(records) + 1)
+    dataset = _carried(out, previous, DATASET_FILE, "samples", Dataset.load) if carry_next else None
     # with carry_optimizer: the Adam state the previous leg ended with
     optimizer_state = (_carried(out, previous, OPTIMIZER_FILE, "optimiser state", _load_optimizer)
                        if carry_opt and more else None)
 
     def summary() -> dict:
-        return {"chain": str(path), "carry_dataset": carry, "carry_optimizer": carry_opt, "legs": records,
+        return {"chain": str(path), "carry_dataset": list(carry) if isinstance(carry, tuple) else carry,
+                "carry_optimizer": carry_opt, "legs": records,
                 "minutes": kept_minutes + (time.perf_counter() - t0) / 60.0}
 
     for k, cfg in enumerate(legs[len(records):], start=len(records) + 1):
@@ -212,7 +241,8 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
         leg_summary = train(cfg, out / f"leg{k}", device=device, progress=leg_progress, evaluate=evaluate,
                             workers=workers, max_steps=max_steps, fit_threads=fit_threads, dataset=dataset,
                             optimizer_state=optimizer_state)
-        dataset = leg_summary.pop("dataset") if carry else None
+        ended_with = leg_summary.pop("dataset")
+        dataset = ended_with if recipe.carries_dataset(k + 1) else None  # for the next leg (or one added later)
         optimizer_state = leg_summary.pop("optimizer_state") if carry_opt else None
         average = leg_summary.get("average")
         if previous is not None:
