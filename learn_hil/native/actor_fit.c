@@ -104,8 +104,11 @@ FIT_INLINE float fitTanh(float x) {
 
 /* The three loops of a linear layer keep FIT_ROWS x FIT_LANES sums in vector registers over the loop they sum
  * along; a dimension that is not a multiple of FIT_LANES ends with a scalar loop. Each sum is taken in the order of
- * its index, as a scalar loop would. */
-#define FIT_LANES 16
+ * its index, as a scalar loop would. A vector is 8 floats, one AVX2 register (the x86-64-v4 clone runs it in the
+ * lower half of an AVX-512 one): with 16, GCC kept the v3 clone's 64-byte sums in memory, and the fit ran 3x slower
+ * on an AVX2 machine than with 8 (the same bits). */
+#define FIT_LANES 8
+#define FIT_DOT_LANES 16 /* fitDot's partial sums, two vectors (as many as before the vectors were halved) */
 #define FIT_ROWS 4
 typedef float FitVec __attribute__((vector_size(4 * FIT_LANES)));
 #if defined(__GNUC__) && !defined(__clang__)
@@ -228,14 +231,18 @@ FIT_INLINE void linWeightGrad(int32_t rows, int32_t in, int32_t out, const float
   }
 }
 
-/* sum_j x[j] y[j] over h (y NULL: sum_j x[j]): FIT_LANES partial sums (lane l takes j = l mod FIT_LANES), then
- * the lanes in order */
+/* sum_j x[j] y[j] over h (y NULL: sum_j x[j]): FIT_DOT_LANES partial sums (lane l takes j = l mod FIT_DOT_LANES,
+ * two vectors of FIT_LANES), then the lanes in order */
 FIT_INLINE float fitDot(const float *x, const float *y, int32_t h) {
-  FitVec acc = {0};
+  FitVec lo = {0}, hi = {0};
   int32_t j = 0;
-  for (; j + FIT_LANES <= h; j += FIT_LANES) acc += y ? vecLoad(x + j) * vecLoad(y + j) : vecLoad(x + j);
+  for (; j + FIT_DOT_LANES <= h; j += FIT_DOT_LANES) {
+    lo += y ? vecLoad(x + j) * vecLoad(y + j) : vecLoad(x + j);
+    hi += y ? vecLoad(x + j + FIT_LANES) * vecLoad(y + j + FIT_LANES) : vecLoad(x + j + FIT_LANES);
+  }
   float sum = 0.0f;
-  for (int l = 0; l < FIT_LANES; l++) sum += acc[l];
+  for (int l = 0; l < FIT_LANES; l++) sum += lo[l];
+  for (int l = 0; l < FIT_LANES; l++) sum += hi[l];
   for (; j < h; j++) sum += y ? x[j] * y[j] : x[j];
   return sum;
 }
