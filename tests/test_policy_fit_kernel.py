@@ -118,8 +118,9 @@ def test_the_cache_is_reused_not_leaked():
     assert sum(len(v) for v in fit_kernel._POOL.values()) == 1
 
 
-def _one_target_library(tmp_path, target: str):
-    """actor_fit.c built for one target only (FIT_ONE_TARGET), loaded with the kernels' signatures."""
+def _one_target_library(tmp_path, target: str, lanes: int | None = None):
+    """actor_fit.c built for one target only (FIT_ONE_TARGET; `lanes`: FIT_LANES, floats a vector), loaded with the
+    kernels' signatures."""
     import ctypes
     import platform
 
@@ -128,9 +129,10 @@ def _one_target_library(tmp_path, target: str):
 
     if platform.machine() != "x86_64":
         pytest.skip("the clones are x86-64 targets")
-    lib = tmp_path / f"libfit-{target.replace('=', '-')}.so"
-    run_compiler([find_compiler(HOST_CC, "the test"), *CFLAGS, f'-DFIT_ONE_TARGET="{target}"', "-shared", "-o",
-                  str(lib), str(NATIVE_DIR / "actor_fit.c"), "-lm"], tmp_path, "actor_fit.c one-target build")
+    lib = tmp_path / f"libfit-{target.replace('=', '-')}-{lanes}.so"
+    width = [] if lanes is None else [f"-DFIT_LANES={lanes}"]
+    run_compiler([find_compiler(HOST_CC, "the test"), *CFLAGS, f'-DFIT_ONE_TARGET="{target}"', *width, "-shared",
+                  "-o", str(lib), str(NATIVE_DIR / "actor_fit.c"), "-lm"], tmp_path, "actor_fit.c one-target build")
     loaded = ctypes.CDLL(str(lib))
     for name in ("actorFitCacheFloats", "actorFitForward", "actorFitBackward"):
         fn = getattr(loaded, name)
@@ -169,3 +171,24 @@ def test_avx2_and_avx512_builds_give_the_same_bits(tmp_path):
     # and the library the fit loads computes them too (its clone for this CPU, v4)
     raw, grads = _outputs_and_grads(actor, obs, d_raw, 2, kernel=True)
     assert torch.equal(raw, v4[0]) and all(torch.equal(a, b) for a, b in zip(grads, v4[1], strict=True))
+
+
+def test_vectors_of_8_and_16_floats_give_the_same_bits(tmp_path):
+    """The vector width is a speed choice only (8 floats: with 16 GCC kept the AVX2 build's sums in memory, 3x
+    slower): the AVX2 target with FIT_LANES 8 and 16 computes the same outputs and gradients to the last bit at the
+    hidden sizes of the committed policies, 32 and 64 (whole 16-float vectors; at 40 the 16-float build's scalar
+    tails round some gradients differently, about 1e-6)."""
+    flags = open("/proc/cpuinfo").read()
+    if " avx2 " not in flags or " fma " not in flags:
+        pytest.skip("this CPU cannot run the x86-64-v3 target")
+    obs = torch.randn(300, 62)
+    d_raw = torch.randn(300, 4)
+    eight = _one_target_library(tmp_path, "arch=x86-64-v3", lanes=8)
+    sixteen = _one_target_library(tmp_path, "arch=x86-64-v3", lanes=16)
+    for hidden in (32, 64):
+        actor = _actor(hidden, seed=11)
+        a, b = _run_library(eight, actor, obs, d_raw), _run_library(sixteen, actor, obs, d_raw)
+        assert torch.equal(a[0], b[0])
+        assert all(torch.equal(x, y) for x, y in zip(a[1], b[1], strict=True))
+        raw, grads = _outputs_and_grads(actor, obs, d_raw, 2, kernel=True)  # and the library the fit loads
+        assert torch.equal(raw, a[0]) and all(torch.equal(x, y) for x, y in zip(grads, a[1], strict=True))

@@ -13,10 +13,11 @@
  * Layout: every activation is sample-major, as torch holds it: tokens (rows, 3, h) with rows = samples. A linear
  * layer's inner loop runs over its contiguous output (forward, transposed weights), its input (input gradient) or its
  * weight row (weight gradient), holding FIT_ROWS x FIT_LANES sums in vector registers; a dot product over h sums
- * FIT_LANES lanes, then the lanes in order. No sum is left for the compiler to reorder, so the vector width does not
- * change a result: the x86-64-v3 and -v4 clones (AVX2 and AVX-512, both with FMA: this file contracts a * b + c)
- * give the same bits (tests/test_policy_fit_kernel.py builds each with FIT_ONE_TARGET); the default clone (no FMA)
- * rounds each product, about 1e-7 apart.
+ * FIT_DOT_LANES lanes, then the lanes in order. No sum is left for the compiler to reorder, so neither the vector
+ * width nor the machine changes a result: the x86-64-v3 and -v4 clones (AVX2 and AVX-512, both with FMA: this file
+ * contracts a * b + c) give the same bits, and so do vectors of 8 and 16 floats where h is a multiple of 16 (the
+ * scalar tails of a 16-float build round some gradients differently; tests/test_policy_fit_kernel.py builds each with
+ * FIT_ONE_TARGET, FIT_LANES); the default clone (no FMA) rounds each product, about 1e-7 apart.
  *
  * tanh and exp are this file's own (fitTanh, fitExp; libm's are scalar calls): exp within 0.9 float32 ulp over
  * [-87, 0], tanh within 2.1e-7 absolute (4e-7 relative), measured against double precision on a grid of 1e-4 and 1e-5.
@@ -107,8 +108,10 @@ FIT_INLINE float fitTanh(float x) {
  * its index, as a scalar loop would. A vector is 8 floats, one AVX2 register (the x86-64-v4 clone runs it in the
  * lower half of an AVX-512 one): with 16, GCC kept the v3 clone's 64-byte sums in memory, and the fit ran 3x slower
  * on an AVX2 machine than with 8 (the same bits). */
+#ifndef FIT_LANES /* (the tests build 16 too, to hold the width to its claim) */
 #define FIT_LANES 8
-#define FIT_DOT_LANES 16 /* fitDot's partial sums, two vectors (as many as before the vectors were halved) */
+#endif
+#define FIT_DOT_LANES 16 /* fitDot's partial sums, in FIT_DOT_LANES / FIT_LANES vectors */
 #define FIT_ROWS 4
 typedef float FitVec __attribute__((vector_size(4 * FIT_LANES)));
 #if defined(__GNUC__) && !defined(__clang__)
@@ -231,18 +234,21 @@ FIT_INLINE void linWeightGrad(int32_t rows, int32_t in, int32_t out, const float
   }
 }
 
-/* sum_j x[j] y[j] over h (y NULL: sum_j x[j]): FIT_DOT_LANES partial sums (lane l takes j = l mod FIT_DOT_LANES,
- * two vectors of FIT_LANES), then the lanes in order */
+/* sum_j x[j] y[j] over h (y NULL: sum_j x[j]): FIT_DOT_LANES partial sums (lane l takes j = l mod FIT_DOT_LANES),
+ * then the lanes in order */
 FIT_INLINE float fitDot(const float *x, const float *y, int32_t h) {
-  FitVec lo = {0}, hi = {0};
+  enum { VECS = FIT_DOT_LANES / FIT_LANES };
+  FitVec acc[VECS];
+  for (int v = 0; v < VECS; v++) acc[v] = (FitVec){0};
   int32_t j = 0;
-  for (; j + FIT_DOT_LANES <= h; j += FIT_DOT_LANES) {
-    lo += y ? vecLoad(x + j) * vecLoad(y + j) : vecLoad(x + j);
-    hi += y ? vecLoad(x + j + FIT_LANES) * vecLoad(y + j + FIT_LANES) : vecLoad(x + j + FIT_LANES);
-  }
+  for (; j + FIT_DOT_LANES <= h; j += FIT_DOT_LANES)
+    for (int v = 0; v < VECS; v++) {
+      const float *xv = x + j + v * FIT_LANES;
+      acc[v] += y ? vecLoad(xv) * vecLoad(y + j + v * FIT_LANES) : vecLoad(xv);
+    }
   float sum = 0.0f;
-  for (int l = 0; l < FIT_LANES; l++) sum += lo[l];
-  for (int l = 0; l < FIT_LANES; l++) sum += hi[l];
+  for (int v = 0; v < VECS; v++)
+    for (int l = 0; l < FIT_LANES; l++) sum += acc[v][l];
   for (; j < h; j++) sum += y ? x[j] * y[j] : x[j];
   return sum;
 }

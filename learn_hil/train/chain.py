@@ -47,7 +47,6 @@ class ChainRecipe:
     # dataset; a tuple: only the legs it names (numbered from 1)
     carry_optimizer: bool = False  # every later leg starts with the previous leg's Adam state
 
-
     def carries_dataset(self, leg: int) -> bool:
         """Whether leg `leg` (numbered from 1) starts with the DAgger dataset the leg before it ended with."""
         if isinstance(self.carry_dataset, tuple):
