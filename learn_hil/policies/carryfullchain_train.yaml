@@ -6,6 +6,10 @@
 # Legs 1-5 are carryfull_train.yaml's (an earlier carryfull run's --out can be resumed into it: its legs 1-5 are
 # kept); chain.json's same_as_recipe says whether leg 5 rebuilt aab2d91e, the warm start carryfullleg6_train.yaml
 # names, and so whether leg 6 is the shipped 4e53e8a3.
+# Not yet run from nothing. Time: about 80 min on the AVX-512 machine of the twenty-seventh and twenty-eighth sessions
+# (carryfull's 66.4 min and about 13 for leg 6); on the twenty-ninth session's AVX2 machine about 2 h (leg 6 alone
+# took 19.2 min there). Bit for bit across machines it is not: the recipe of leg 6 drawn again there gave 82d33a46,
+# not 4e53e8a3 (default_eval.md), so a run from nothing is a new draw of the same recipes.
 chain:
   - scratchmirror_train.yaml
   - scratchmirrorleg2_train.yaml
