@@ -17,3 +17,6 @@ init_checkpoint_hash: aab2d91e
 # 0.005), +0.016 against 80809408 (standard error 0.006), 0.026 below the SBC (standard error 0.007). Straight Line
 # seeds 0 and 1: 1.000 / 1.000 each; hover 0.014 / 0.013 m; the comm sweep 1.000 / 1.000 at 50-5 Hz; the bilateral
 # swap in sim 0.017 (default_eval.md).
+# Drawn again on another machine (twenty-ninth session, an AVX2 AMD EPYC; 19.2 min alone, --workers 2 --no-eval):
+# average 82d33a46, not 4e53e8a3 (the recipe is not bit for bit across machines). Swap Goal over sweep seeds 0-15
+# 0.936 (-0.010 against 4e53e8a3, standard error 0.005; 0.035 below the SBC); the gap test 20 of 20 at every gap.
