@@ -49,9 +49,15 @@ class ChainRecipe:
 
     def carries_dataset(self, leg: int) -> bool:
         """Whether leg `leg` (numbered from 1) starts with the DAgger dataset the leg before it ended with."""
-        if isinstance(self.carry_dataset, tuple):
-            return leg in self.carry_dataset
-        return self.carry_dataset and leg > 1
+        return carries_dataset(self.carry_dataset, leg)
+
+
+def carries_dataset(carry: bool | tuple[int, ...] | list[int], leg: int) -> bool:
+    """Under `carry_dataset: carry` (a recipe's, or the list chain.json records), whether leg `leg` (numbered from 1)
+    starts with the DAgger dataset the leg before it ended with."""
+    if isinstance(carry, (tuple, list)):
+        return leg in carry
+    return carry and leg > 1
 
 
 CARRY_KEYS = ("carry_dataset", "carry_optimizer")  # a chain recipe's switches, besides `chain:`
@@ -134,12 +140,11 @@ def _kept_legs(out: Path, legs: list[TrainConfig], recipe: ChainRecipe) -> list[
         raise TrainConfigError(f"--resume: {path}: carry_optimizer is {done.get('carry_optimizer', False)}, this "
                                f"chain's is {recipe.carry_optimizer}; train it into another --out")
     carry = done.get("carry_dataset", False)
-    trained = ChainRecipe([], carry_dataset=tuple(carry) if isinstance(carry, list) else carry)
     kept = []
     for record, cfg in zip(done["legs"], legs, strict=False):
         k = record["leg"]
-        if trained.carries_dataset(k) != recipe.carries_dataset(k):
-            did = "started" if trained.carries_dataset(k) else "did not start"
+        if carries_dataset(carry, k) != recipe.carries_dataset(k):
+            did = "started" if carries_dataset(carry, k) else "did not start"
             raise TrainConfigError(f"--resume: {path}: leg {k} {did} with leg {k - 1}'s samples (carry_dataset "
                                    f"{carry}), this chain's carry_dataset {recipe.carry_dataset!r} says otherwise; "
                                    "train it into another --out")
