@@ -192,3 +192,22 @@ def test_vectors_of_8_and_16_floats_give_the_same_bits(tmp_path):
         assert all(torch.equal(x, y) for x, y in zip(a[1], b[1], strict=True))
         raw, grads = _outputs_and_grads(actor, obs, d_raw, 2, kernel=True)  # and the library the fit loads
         assert torch.equal(raw, a[0]) and all(torch.equal(x, y) for x, y in zip(grads, a[1], strict=True))
+
+
+def test_rollout_outputs_are_the_kernels_forward_and_the_module_elsewhere():
+    actor = _actor(32, seed=3)
+    obs = torch.randn(128, 62)
+    raw = fit_kernel.rollout_outputs(actor, obs)
+    with torch.no_grad():
+        ref = actor(obs)[0]
+    assert not raw.requires_grad
+    assert (raw - ref).abs().max().item() < 5e-6
+    assert not torch.equal(raw, ref)  # the kernel's own tanh and sums, not torch's
+    raw_fit = fit_outputs(actor, obs, 1).detach()  # the fit's forward: the same kernel, the same bits
+    assert torch.equal(raw, raw_fit)
+    double = copy.deepcopy(actor).double()
+    with torch.no_grad():
+        assert torch.equal(fit_kernel.rollout_outputs(double, obs.double()), double(obs.double())[0])
+    with torch_only():
+        assert torch.equal(fit_kernel.rollout_outputs(actor, obs), ref)
+

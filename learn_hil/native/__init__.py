@@ -1,5 +1,5 @@
 """Host-compiled numeric kernels, one C file per idea (dynamics.c, tof.c, collisions.c,
-neighbors.c, radio.c, trajectory.c, active_set.c, actor_fit.c; common.h): built once per machine,
+neighbors.c, radio.c, trajectory.c, active_set.c, actor_fit.c, adam.c; common.h): built once per machine,
 loaded with ctypes.
 
 `kernels()` compiles the C files of `learn_hil/native/` with the host compiler into one library
@@ -58,6 +58,7 @@ _SIGNATURES = {
     "actorFitCacheFloats": (_I64, [_I32, _I32, _I32]),
     "actorFitForward": (_I32, [_I32, _I32, _I32, _P, _P, _P, _P, _P]),
     "actorFitBackward": (_I32, [_I32, _I32, _I32, _P, _P, _P, _P, _P]),
+    "adamStep": (_D, [_I32, _P, _P, _P, _P, _P, _D, _D, _D, _D, _D, _P, _D]),
     "nbrObservation": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _P, _D, _D, _P, _I32, _P, _P]),
 }
 _LIB: ctypes.CDLL | None = None

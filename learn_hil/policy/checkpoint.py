@@ -91,17 +91,28 @@ def policy_hash(actor) -> str:
 
 
 def fresh_actor(seed: int = 0, hidden: int = 32):
-    """A freshly initialised `LearnActor` (torch's default init under `torch.manual_seed(seed)`)."""
+    """A freshly initialised `LearnActor`: torch's default initialisation (every Linear's weight and bias uniform in
+    +-1 / sqrt(its fan-in), the LayerNorm 1 and 0), drawn in parameter order by numpy's `default_rng(seed)`. (Not
+    torch's own `uniform_`: its result depends on the CPU kernels torch picks by the machine's vector width, so a
+    recipe from scratch started from other weights on other machines.)"""
+    import numpy as np
     import torch
 
     from learn_hil.policy.model import LearnActor
 
-    gen_state = torch.random.get_rng_state()
+    gen_state = torch.random.get_rng_state()  # (the module's own init draws from torch's generator: put it back)
     try:
-        torch.manual_seed(seed)
         actor = LearnActor(hidden=hidden)
     finally:
         torch.random.set_rng_state(gen_state)
+    rng = np.random.default_rng(seed)
+    with torch.no_grad():
+        for module in actor.modules():
+            if isinstance(module, torch.nn.Linear):
+                bound = 1.0 / np.sqrt(module.in_features)
+                for p in (module.weight, module.bias):
+                    if p is not None:
+                        p.copy_(torch.from_numpy(rng.uniform(-bound, bound, tuple(p.shape)).astype(np.float32)))
     return actor.eval()
 
 

@@ -3,7 +3,10 @@
 `fit_outputs(actor, obs, threads)` is `actor(obs)[0]`, the raw outputs (B, 4), differentiable in the actor's
 parameters, for the DAgger and PPO fits: where it applies (`applies`: a LearnActor on the CPU in float32 and a gradient
 wanted) it runs the kernel, one call forward and one backward over the minibatch on `threads` threads; everywhere
-else the module itself. Inference (rollouts, experiments, replays, the fleet's Python policy) never comes here: it flies torch's
+else the module itself. `rollout_outputs(actor, obs)` is the forward alone, no gradient, for the DAgger rollouts'
+student (`learn_hil.train.rollout.FastStudent`): torch picks its kernels by the CPU's vector width (AVX2 and AVX-512
+round differently), so with torch's forward a recipe's rollouts, and so its samples and weights, differed between
+machines; with this one they do not. Other inference (experiments, replays, the fleet's Python policy) flies torch's
 expressions as before.
 
 The kernel and torch compute the same equations (`learn_hil.policy.model`) in float32, summed in other orders and
@@ -35,11 +38,16 @@ def _tensors(actor: LearnActor) -> list[torch.Tensor]:
     return [*actor.parameters(), actor.obs_mean, actor.obs_std]
 
 
+def _computes(actor, obs: torch.Tensor) -> bool:
+    """A LearnActor (not a subclass) on the CPU in float32, obs (B, 62) float32 on the CPU."""
+    return (_KERNEL["on"] and type(actor) is LearnActor and obs.dim() == 2 and obs.shape[1] == layout.OBS_DIM
+            and obs.dtype == torch.float32 and obs.device.type == "cpu"
+            and all(t.device.type == "cpu" and t.dtype == torch.float32 for t in _tensors(actor)))
+
+
 def applies(actor, obs: torch.Tensor) -> bool:
     """A LearnActor (not a subclass) on the CPU in float32, a gradient wanted of it, obs (B, 62)."""
-    return (_KERNEL["on"] and type(actor) is LearnActor and torch.is_grad_enabled() and obs.dim() == 2
-            and obs.shape[1] == layout.OBS_DIM and obs.dtype == torch.float32 and obs.device.type == "cpu"
-            and all(t.device.type == "cpu" and t.dtype == torch.float32 for t in _tensors(actor))
+    return (_computes(actor, obs) and torch.is_grad_enabled()
             and any(p.requires_grad for p in actor.parameters()))
 
 
@@ -49,6 +57,28 @@ def fit_outputs(actor, obs: torch.Tensor, threads: int) -> torch.Tensor:
     if applies(actor, obs):
         return _ActorFit.apply(obs, actor.hidden, threads, *_tensors(actor))
     return actor(obs)[0]
+
+
+def rollout_outputs(actor, obs: torch.Tensor) -> torch.Tensor:
+    """obs (B, 62) -> the raw outputs (B, 4) of `actor`, no gradient: the kernel's forward on one thread where it
+    computes (a LearnActor on the CPU in float32), else the module under torch.no_grad."""
+    if not _computes(actor, obs):
+        with torch.no_grad():
+            return actor(obs)[0]
+    from learn_hil.native import kernels, ptr
+
+    lib = kernels()
+    obs = obs.contiguous()
+    tensors = [t.detach().contiguous() for t in _tensors(actor)]
+    n = obs.shape[0]
+    cache = _take(lib.actorFitCacheFloats(n, layout.OBS_DIM, actor.hidden))
+    raw = obs.new_empty((n, layout.ACTION_DIM))
+    status = lib.actorFitForward(n, actor.hidden, 1, ptr(_DIMS), _pointers(tensors), obs.data_ptr(),
+                                 cache.data_ptr(), raw.data_ptr())
+    _give(cache)
+    if status != 0:
+        raise MemoryError("actor_fit.c: out of memory for the forward pass")
+    return raw
 
 
 _POOL: dict[int, list[torch.Tensor]] = {}  # spare caches by size: a fresh 7 MB a step costs its page faults

@@ -280,8 +280,7 @@ def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind,
                                   tilt_weight, huber_delta)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
-            optimizer.step()
+            optimizer.step()  # (the clip to MAX_GRAD_NORM, then Adam)
             total += loss.item() * len(idx)
             count += len(idx)
         losses.append(total / max(count, 1))
@@ -403,12 +402,15 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
             "optimizer_state": None if optimizer is None else optimizer.state_dict()}
 
 
-def new_optimizer(actor, lr: float, weight_decay: float):
-    """The fitting step's optimiser over `actor`'s parameters: Adam, fresh, fused (one call a step: 0.25 ms
-    against 0.9 for torch's loop over the 16 tensors, on one CPU thread)."""
-    import torch
+MAX_GRAD_NORM = 1.0  # the fitting step's gradient clip (the norm over all the actor's gradients)
 
-    return torch.optim.Adam(actor.parameters(), lr=lr, weight_decay=weight_decay, fused=True)
+
+def new_optimizer(actor, lr: float, weight_decay: float):
+    """The fitting step's optimiser over `actor`'s parameters, fresh: `optimizer.ClippedAdam` (the clip to
+    MAX_GRAD_NORM and Adam in one native call on the CPU, the same bits on every machine)."""
+    from learn_hil.train.optimizer import ClippedAdam
+
+    return ClippedAdam(actor.parameters(), lr=lr, weight_decay=weight_decay, max_grad_norm=MAX_GRAD_NORM)
 
 
 def carried_optimizer(actor, state: dict, d):
