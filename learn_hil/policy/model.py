@@ -19,7 +19,7 @@ W stored (out, in) row-major):
     u     = 0.5 * (clip(a, -1, 1) + 1)                        normalised rotor thrusts in [0, 1]
 
 The attention output is A (3 x 3, row-major, query = row). The DAgger and PPO fits run the same equations, with
-their gradient, as one compiled kernel (`learn_hil.policy.fit_kernel`). The split methods
+their gradient, as one compiled kernel (`learn_hil.policy.fit_kernel`), and the DAgger rollouts its forward. The split methods
 (`encode_self`, `encode_neighbors`, `encode_obstacles`, `head`) let the onboard loop recompute
 each embedding only when its input changed; `forward` is their composition.
 """
