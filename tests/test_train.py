@@ -813,3 +813,6 @@ def test_rollout_bench_flies_the_same_samples_both_ways():
     out = run_rollout_bench(batches=2, workers=2, max_steps=20)
     assert out["same_samples"] is True and out["samples"] > 0
     assert out["sequential_s"] > 0 and out["parallel_s"] > 0 and out["speedup"] == out["sequential_s"] / out["parallel_s"]
+    st = out["student"]  # and the one-process run once more with torch's module as the student (the baseline)
+    assert st["kernel_s"] == out["sequential_s"] and st["torch_s"] > 0 and st["speedup"] == st["torch_s"] / st["kernel_s"]
+    assert 0 < st["kernel_student_s"] < st["kernel_s"] and 0 < st["torch_student_s"] < st["torch_s"]

@@ -181,7 +181,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                        workers: int = typer.Option(2, help="processes for the parallel run"),
                        max_steps: int | None = typer.Option(None, help="cap the control steps of each batch"),
                        json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
-        """A DAgger iteration's rollout batches one after another vs in parallel processes (same samples)."""
+        """A DAgger iteration's rollout batches one after another vs in parallel processes (same samples), and with the
+        student's forward through the fit kernel vs torch's module (the baseline)."""
         from learn_hil.cli._common import print_table
         from learn_hil.train.bench import run_rollout_bench
 
@@ -195,3 +196,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                      "same samples"],
                     [[out["batches"], out["workers"], out["drone_steps"], out["samples"], out["sequential_s"],
                       out["parallel_s"], out["speedup"], out["same_samples"]]])
+        st = out["student"]
+        print_table(["one process", "torch student s", "kernel student s", "x torch", "student torch s",
+                     "student kernel s", "student x torch"],
+                    [["", st["torch_s"], st["kernel_s"], st["speedup"], st["torch_student_s"], st["kernel_student_s"],
+                      st["student_speedup"]]])

@@ -1,4 +1,5 @@
 """`learn-hil bench rollouts`: one DAgger iteration's rollout batches flown one after another vs in parallel processes;
+and with the student's forward through the compiled actor kernel vs torch's module (`fit_kernel.rollout_outputs`);
 `learn-hil bench fit`: the fitting step on one thread vs on `dagger.FIT_THREADS`, and with the compiled actor kernel vs
 torch's autograd of the module (`learn_hil.policy.fit_kernel`).
 
@@ -18,6 +19,7 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
     import torch
 
     from learn_hil.policy.checkpoint import DEFAULT_RECIPE_FILE, default_checkpoint_path, load_checkpoint
+    from learn_hil.policy.fit_kernel import torch_only
     from learn_hil.train.config import load_config
     from learn_hil.train.dagger import rollout_kwargs
     from learn_hil.train.rollout import fly_rollouts, plan_rollout, rollout_pool, sample_batch
@@ -47,9 +49,17 @@ def run_rollout_bench(*, batches: int = 2, workers: int = 2, seed: int = 0, max_
             pool.shutdown()
     same = all(np.array_equal(a.obs, b.obs) and np.array_equal(a.target, b.target) for a, b in zip(one, par, strict=True))
     drone_steps = sum(g.stats["drone_steps"] for g in one)
+    with torch_only():  # the baseline student: torch's module (other rounding, so other samples)
+        t0 = time.perf_counter()
+        torch_student = list(fly_rollouts(actor, jobs, None, **kw))
+        torch_s = time.perf_counter() - t0
+    student = {"kernel_s": seq_s, "kernel_student_s": sum(g.stats["student_s"] for g in one), "torch_s": torch_s,
+               "torch_student_s": sum(g.stats["student_s"] for g in torch_student)}
+    student["speedup"] = torch_s / seq_s
+    student["student_speedup"] = student["torch_student_s"] / student["kernel_student_s"]
     return {"batches": batches, "workers": workers, "drone_steps": drone_steps,
             "samples": sum(len(g.obs) for g in one), "sequential_s": seq_s, "parallel_s": par_s,
-            "speedup": seq_s / par_s, "same_samples": same}
+            "speedup": seq_s / par_s, "same_samples": same, "student": student}
 
 
 MINIBATCH_FACTORS = (2, 4)  # `bench fit`'s larger minibatches, in multiples of the recipe's
