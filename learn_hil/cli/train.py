@@ -197,7 +197,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                     [[out["batches"], out["workers"], out["drone_steps"], out["samples"], out["sequential_s"],
                       out["parallel_s"], out["speedup"], out["same_samples"]]])
         st = out["student"]
-        print_table(["one process", "torch student s", "kernel student s", "x torch", "student torch s",
-                     "student kernel s", "student x torch"],
-                    [["", st["torch_s"], st["kernel_s"], st["speedup"], st["torch_student_s"], st["kernel_student_s"],
+        print_table(["one process: torch student s", "kernel student s", "x torch", "student's part: torch s",
+                     "kernel s", "x torch"],
+                    [[st["torch_s"], st["kernel_s"], st["speedup"], st["torch_student_s"], st["kernel_student_s"],
                       st["student_speedup"]]])

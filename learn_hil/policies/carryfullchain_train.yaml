@@ -6,10 +6,12 @@
 # Legs 1-5 are carryfull_train.yaml's (an earlier carryfull run's --out can be resumed into it: its legs 1-5 are
 # kept); chain.json's same_as_recipe says whether leg 5 rebuilt aab2d91e, the warm start carryfullleg6_train.yaml
 # names, and so whether leg 6 is the shipped 4e53e8a3.
-# Not yet run from nothing. Time: about 80 min on the AVX-512 machine of the twenty-seventh and twenty-eighth sessions
-# (carryfull's 66.4 min and about 13 for leg 6); on the twenty-ninth session's AVX2 machine about 2 h (leg 6 alone
-# took 19.2 min there). Bit for bit across machines it is not: the recipe of leg 6 drawn again there gave 82d33a46,
-# not 4e53e8a3 (default_eval.md), so a run from nothing is a new draw of the same recipes.
+# Run from nothing (thirtieth session, the code that draws the same bits whichever CPU kernels torch picks; an AVX2
+# AMD EPYC, 2 cores): 111.8 min (26.9 + 18.7 + 19.0 + 19.0 + 17.0 + 11.1), 471eac72 -> 05c59d1e -> 87574f1b ->
+# 536b9d7a -> 03cb7033 -> e6d7fd2b (carryfullchain_e6d7fd2b.pt): every gap 20 of 20, Swap Goal 0.913 on seeds 0-7,
+# 0.024 below the shipped 4e53e8a3 and 0.064 below the SBC (default_eval.md). About 80 min estimated on the AVX-512
+# machine of the twenty-seventh and twenty-eighth sessions (carryfull's 66.4 min and about 13 for leg 6). A run from
+# nothing is a new draw of the same recipes: no recipe rebuilds a checkpoint trained by the code before.
 chain:
   - scratchmirror_train.yaml
   - scratchmirrorleg2_train.yaml
