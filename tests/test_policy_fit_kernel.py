@@ -141,17 +141,17 @@ def _one_target_library(tmp_path, target: str, lanes: int | None = None):
 
 
 def _run_library(lib, actor, obs, d_raw):
-    from learn_hil.native import ptr
+    from learn_hil.native import ptr, tensor_pointers
 
     tensors = [t.detach().contiguous() for t in fit_kernel._tensors(actor)]
     n = obs.shape[0]
     cache = torch.empty(lib.actorFitCacheFloats(n, 62, actor.hidden))
     raw = torch.empty(n, 4)
     grads = [torch.empty_like(p) for p in tensors[:-2]]
-    assert lib.actorFitForward(n, actor.hidden, 2, ptr(fit_kernel._DIMS), fit_kernel._pointers(tensors),
+    assert lib.actorFitForward(n, actor.hidden, 2, ptr(fit_kernel._DIMS), tensor_pointers(tensors),
                                obs.data_ptr(), cache.data_ptr(), raw.data_ptr()) == 0
-    assert lib.actorFitBackward(n, actor.hidden, 2, ptr(fit_kernel._DIMS), fit_kernel._pointers(tensors),
-                                cache.data_ptr(), d_raw.data_ptr(), fit_kernel._pointers(grads)) == 0
+    assert lib.actorFitBackward(n, actor.hidden, 2, ptr(fit_kernel._DIMS), tensor_pointers(tensors),
+                                cache.data_ptr(), d_raw.data_ptr(), tensor_pointers(grads)) == 0
     return raw, grads
 
 

@@ -104,6 +104,11 @@ def ptr(a: np.ndarray | None) -> int | None:
     return a.__array_interface__["data"][0]
 
 
+def tensor_pointers(tensors) -> ctypes.Array:
+    """The data addresses of C-contiguous torch tensors, as a C array of pointers (a kernel's `float *const *`)."""
+    return (ctypes.c_void_p * len(tensors))(*[t.data_ptr() for t in tensors])
+
+
 def contiguous(a: np.ndarray, dtype=np.float64) -> np.ndarray:
     """`a` itself when it is C-contiguous of `dtype`, else a converted copy."""
     if a.dtype == dtype and a.flags.c_contiguous:

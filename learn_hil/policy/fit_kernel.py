@@ -20,8 +20,6 @@ operations a step, each a pass over memory); the kernel makes one pass over a ti
 
 from __future__ import annotations
 
-import ctypes
-
 import numpy as np
 import torch
 
@@ -65,19 +63,8 @@ def rollout_outputs(actor, obs: torch.Tensor) -> torch.Tensor:
     if not _computes(actor, obs):
         with torch.no_grad():
             return actor(obs)[0]
-    from learn_hil.native import kernels, ptr
-
-    lib = kernels()
-    obs = obs.contiguous()
-    tensors = [t.detach().contiguous() for t in _tensors(actor)]
-    n = obs.shape[0]
-    cache = _take(lib.actorFitCacheFloats(n, layout.OBS_DIM, actor.hidden))
-    raw = obs.new_empty((n, layout.ACTION_DIM))
-    status = lib.actorFitForward(n, actor.hidden, 1, ptr(_DIMS), _pointers(tensors), obs.data_ptr(),
-                                 cache.data_ptr(), raw.data_ptr())
-    _give(cache)
-    if status != 0:
-        raise MemoryError("actor_fit.c: out of memory for the forward pass")
+    raw, cache = _forward(obs, actor.hidden, 1, [t.detach().contiguous() for t in _tensors(actor)])
+    _give(cache)  # (no backward to keep it for)
     return raw
 
 
@@ -105,38 +92,42 @@ class torch_only:
         _KERNEL["on"] = True
 
 
-def _pointers(tensors) -> ctypes.Array:
-    return (ctypes.c_void_p * len(tensors))(*[t.data_ptr() for t in tensors])
+def _forward(obs: torch.Tensor, hidden: int, threads: int, tensors: list[torch.Tensor]):
+    """The kernel's forward of obs (B, 62) with `tensors` (`_tensors`' order, contiguous) -> (raw (B, 4), the cache
+    the backward reads, from `_take`)."""
+    from learn_hil.native import kernels, ptr, tensor_pointers
+
+    lib = kernels()
+    obs = obs.contiguous()
+    n = obs.shape[0]
+    cache = _take(lib.actorFitCacheFloats(n, layout.OBS_DIM, hidden))
+    raw = obs.new_empty((n, layout.ACTION_DIM))
+    status = lib.actorFitForward(n, hidden, threads, ptr(_DIMS), tensor_pointers(tensors), obs.data_ptr(),
+                                 cache.data_ptr(), raw.data_ptr())
+    if status != 0:
+        _give(cache)
+        raise MemoryError("actor_fit.c: out of memory for the forward pass")
+    return raw, cache
 
 
 class _ActorFit(torch.autograd.Function):
     @staticmethod
     def forward(ctx, obs, hidden, threads, *tensors):
-        from learn_hil.native import kernels, ptr
-
-        lib = kernels()
-        obs = obs.contiguous()
         tensors = [t.detach().contiguous() for t in tensors]
-        n = obs.shape[0]
-        cache = _take(lib.actorFitCacheFloats(n, layout.OBS_DIM, hidden))
-        raw = obs.new_empty((n, layout.ACTION_DIM))
-        status = lib.actorFitForward(n, hidden, threads, ptr(_DIMS), _pointers(tensors),
-                                     obs.data_ptr(), cache.data_ptr(), raw.data_ptr())
-        if status != 0:
-            raise MemoryError("actor_fit.c: out of memory for the forward pass")
+        raw, cache = _forward(obs, hidden, threads, tensors)
         ctx.hidden, ctx.threads, ctx.tensors, ctx.cache = hidden, threads, tensors, cache
         return raw
 
     @staticmethod
     def backward(ctx, d_raw):
-        from learn_hil.native import kernels, ptr
+        from learn_hil.native import kernels, ptr, tensor_pointers
 
         params = ctx.tensors[:-2]
         grads = [torch.empty_like(p) for p in params]
         d_raw = d_raw.contiguous()
         status = kernels().actorFitBackward(d_raw.shape[0], ctx.hidden, ctx.threads, ptr(_DIMS),
-                                            _pointers(ctx.tensors), ctx.cache.data_ptr(), d_raw.data_ptr(),
-                                            _pointers(grads))
+                                            tensor_pointers(ctx.tensors), ctx.cache.data_ptr(), d_raw.data_ptr(),
+                                            tensor_pointers(grads))
         if status != 0:
             raise MemoryError("actor_fit.c: out of memory for the backward pass")
         _give(ctx.cache)

@@ -19,7 +19,7 @@ import ctypes
 
 import torch
 
-from learn_hil.native import kernels
+from learn_hil.native import kernels, tensor_pointers
 
 
 class ClippedAdam(torch.optim.Adam):
@@ -64,13 +64,8 @@ def _native_step(optimizer: ClippedAdam, group: dict, params: list[torch.Tensor]
     torch._foreach_add_([state["step"] for state in states], 1.0)
     steps = (ctypes.c_double * len(params))(*[float(state["step"]) for state in states])
     beta1, beta2 = group["betas"]
-
-    def pointers(tensors):
-        return (ctypes.c_void_p * len(tensors))(*[t.data_ptr() for t in tensors])
-
     sizes = (ctypes.c_int64 * len(params))(*[p.numel() for p in params])
-    kernels().adamStep(len(params), sizes, pointers(params), pointers([p.grad for p in params]),
-                       pointers([s["exp_avg"] for s in states]), pointers([s["exp_avg_sq"] for s in states]),
-                       float(group["lr"]),
-                       float(beta1), float(beta2), float(group["eps"]), float(group["weight_decay"]), steps,
-                       optimizer.max_grad_norm)
+    kernels().adamStep(len(params), sizes, tensor_pointers(params), tensor_pointers([p.grad for p in params]),
+                       tensor_pointers([s["exp_avg"] for s in states]),
+                       tensor_pointers([s["exp_avg_sq"] for s in states]), float(group["lr"]), float(beta1),
+                       float(beta2), float(group["eps"]), float(group["weight_decay"]), steps, optimizer.max_grad_norm)
