@@ -36,6 +36,14 @@ def test_the_host_c_core_reports_the_shipped_hash_by_default():
     assert CorePolicy(1).policy_hash == h
 
 
+def test_the_readme_and_the_evaluation_notes_name_the_shipped_hash():
+    """The README's tables and default_eval.md's first section are about the checkpoint that ships."""
+    _, _, _, h = _shipped()
+    assert f"`learn_hil/policies/default.pt` (hash `{h}`" in (ROOT / "README.md").read_text()
+    notes = (ROOT / "learn_hil" / "policies" / "default_eval.md").read_text()
+    assert notes.startswith(f"## Evaluation of the shipped policy (learn_hil/policies/default.pt, hash {h})")
+
+
 def test_shipped_checkpoint_records_its_training_config_and_is_small():
     path, _, meta, _ = _shipped()
     assert Path(path).stat().st_size < 200_000

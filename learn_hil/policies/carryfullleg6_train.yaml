@@ -20,3 +20,8 @@ init_checkpoint_hash: aab2d91e
 # Drawn again on another machine (twenty-ninth session, an AVX2 AMD EPYC; 19.2 min alone, --workers 2 --no-eval):
 # average 82d33a46, not 4e53e8a3 (the recipe is not bit for bit across machines). Swap Goal over sweep seeds 0-15
 # 0.936 (-0.010 against 4e53e8a3, standard error 0.005; 0.035 below the SBC); the gap test 20 of 20 at every gap.
+# Drawn by the current code (thirty-first session, the same AVX2 machine; 11.2 min alone, --workers 2 --no-eval):
+# average 8a662114 (carryfullleg6_8a662114.pt), and a second run gave 8a662114 again, the same hash at every
+# iteration. Swap Goal over sweep seeds 0-15 0.937 (-0.009 against 4e53e8a3, standard error 0.004), held-out seeds
+# 16-31 0.929 (-0.012, standard error 0.003; 0.040 below the SBC); the gap test 20 of 20 at every gap; Straight Line
+# seeds 0 / 1 0.998 / 1.000; hover 0.024 / 0.024 m. Not shipped: behind 4e53e8a3 on every table (default_eval.md).
