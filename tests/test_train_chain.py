@@ -341,6 +341,40 @@ def test_a_chain_takes_no_seed_override_and_shows_each_leg(tmp_path, capsys):
     assert "# leg 1: " in shown and "# leg 2: " in shown and "seed: 4" in shown
 
 
+def test_a_seed_offset_draws_the_chain_again_and_resume_keeps_only_that_draw(tmp_path, capsys, monkeypatch):
+    """--seed-offset K adds K to every leg's seed: leg 1 is its recipe trained alone with seed + K, every leg differs
+    from the chain's own draw, chain.json records K, and --resume keeps the legs only under the same offset."""
+    import functools
+
+    import learn_hil.train.chain as chain
+    from learn_hil.cli import main
+    from learn_hil.train.trainer import train, with_seed
+
+    _write_legs(tmp_path)
+    monkeypatch.setattr(chain, "train_chain", functools.partial(chain.train_chain, max_steps=30))  # short flights
+    args = ["train", str(tmp_path / "chain.yaml"), "--no-eval", "--workers", "1"]
+    main(args + ["--out", str(tmp_path / "own")])
+    main(args + ["--out", str(tmp_path / "drawn"), "--seed-offset", "10"])
+    own = json.loads((tmp_path / "own" / "chain.json").read_text())
+    drawn = json.loads((tmp_path / "drawn" / "chain.json").read_text())
+    assert [leg["seed"] for leg in own["legs"]] == [3, 4] and [leg["seed"] for leg in drawn["legs"]] == [13, 14]
+    assert own["seed_offset"] == 0 and drawn["seed_offset"] == 10
+    assert all(a["hash"] != b["hash"] for a, b in zip(own["legs"], drawn["legs"], strict=True))
+    alone = train(with_seed(load_config(tmp_path / "leg1.yaml"), 13), tmp_path / "alone", max_steps=30,
+                  evaluate=False)
+    assert alone["average"]["hash"] == drawn["legs"][0]["hash"]
+    capsys.readouterr()
+    main(args + ["--out", str(tmp_path / "drawn"), "--seed-offset", "10", "--resume"])
+    assert f"[leg 2] kept from {tmp_path / 'drawn'}: {drawn['hash']}" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exc:
+        main(args + ["--out", str(tmp_path / "drawn"), "--resume"])  # the chain's own draw: nothing to keep
+    assert exc.value.code == 2 and "another recipe" in capsys.readouterr().err
+    main(["train", str(tmp_path / "chain.yaml"), "--show-config", "--seed-offset", "10"])
+    assert "seed: 14" in capsys.readouterr().out
+    main(["train", str(tmp_path / "leg1.yaml"), "--show-config", "--seed-offset", "2"])  # a plain recipe too
+    assert "seed: 5" in capsys.readouterr().out
+
+
 def test_cli_trains_a_chain_and_reports_each_leg(tmp_path, capsys, monkeypatch):
     import functools
 

@@ -45,6 +45,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                   device: str | None = typer.Option(None, help="cpu or cuda (default: the config's)"),
                   out: Path = typer.Option(Path("train_runs/latest"), "--out", help="output directory"),
                   seed: int | None = typer.Option(None, help="override the config's seed"),
+                  seed_offset: int = typer.Option(0, "--seed-offset", help="add this to the seed (a chain: to every "
+                                                  "leg's): another draw of the same recipe"),
                   no_eval: bool = typer.Option(False, "--no-eval", help="skip held-out evaluation"),
                   workers: int | None = typer.Option(None, help="processes flying each iteration's rollout batches "
                                                                  "(default: cores; the same samples for any count)"),
@@ -69,12 +71,14 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         if fit_threads is not None and fit_threads < 1:
             raise TrainConfigError(f"--fit-threads: expected a count >= 1, got {fit_threads}")
         if read_chain(config) is not None:
-            _train_chain(config, out, device=device, seed=seed, no_eval=no_eval, workers=workers,
-                         fit_threads=fit_threads, json=json, show_config=show_config, resume=resume)
+            _train_chain(config, out, device=device, seed=seed, seed_offset=seed_offset, no_eval=no_eval,
+                         workers=workers, fit_threads=fit_threads, json=json, show_config=show_config,
+                         resume=resume)
             return
         if resume:
             raise TrainConfigError(f"--resume: {config} is not a chain recipe; only a chain's finished legs are kept")
-        cfg = with_seed(load_config(config), seed)
+        cfg = load_config(config)
+        cfg = with_seed(cfg, (cfg.seed if seed is None else seed) + seed_offset)
         if show_config:
             print(cfg.to_yaml(), end="")
             return
@@ -97,7 +101,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                 print(f"average of iterations {avg['iterations'][0]}-{avg['iterations'][-1]} -> {avg['path']} "
                       f"(hash {avg['hash']}, score {avg.get('eval_score')})")
 
-    def _train_chain(config: Path, out: Path, *, device: str | None, seed: int | None, no_eval: bool,
+    def _train_chain(config: Path, out: Path, *, device: str | None, seed: int | None, seed_offset: int,
+                     no_eval: bool,
                      workers: int | None, fit_threads: int | None, json: bool, show_config: bool,
                      resume: bool) -> None:
         """`learn-hil train CHAIN`: every leg of a chain recipe (`learn_hil/train/chain.py`)."""
@@ -108,8 +113,9 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         from learn_hil.train.trainer import default_workers
 
         if seed is not None:
-            raise TrainConfigError(f"--seed: {config} is a chain recipe; each leg's recipe sets its seed")
-        legs = load_chain(config)
+            raise TrainConfigError(f"--seed: {config} is a chain recipe; each leg's recipe sets its seed "
+                                   "(--seed-offset K adds K to every leg's)")
+        legs = load_chain(config, seed_offset)
         if show_config:
             for k, cfg in enumerate(legs, start=1):
                 print(f"# leg {k}: {cfg.source_path}")
@@ -127,13 +133,14 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         try:
             result = train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
                                  workers=default_workers() if workers is None else workers, fit_threads=fit_threads,
-                                 resume=resume)
+                                 resume=resume, seed_offset=seed_offset)
         except KeyboardInterrupt:
             bar.close()
             done = out / "chain.json"  # written after every leg
             leg = len(json_lib.loads(done.read_text())["legs"]) + 1 if done.is_file() else 1
-            print(f"learn-hil: interrupted in leg {leg}; `learn-hil train {config} --out {out} --resume` keeps the "
-                  "legs before it and goes on", file=sys.stderr)
+            again = f" --seed-offset {seed_offset}" if seed_offset else ""
+            print(f"learn-hil: interrupted in leg {leg}; `learn-hil train {config} --out {out}{again} --resume` keeps "
+                  "the legs before it and goes on", file=sys.stderr)
             raise typer.Exit(130) from None
         bar.close()
         if json:

@@ -99,8 +99,9 @@ def read_chain(path: str | Path) -> ChainRecipe | None:
                        carry_optimizer=data.get("carry_optimizer", False))
 
 
-def load_chain(path: str | Path) -> list[TrainConfig]:
-    """Every leg's resolved recipe; every leg but the last must write an average (`dagger.average_from`)."""
+def load_chain(path: str | Path, seed_offset: int = 0) -> list[TrainConfig]:
+    """Every leg's resolved recipe, its seed plus `seed_offset` (another draw of the same chain); every leg but the
+    last must write an average (`dagger.average_from`)."""
     recipe = read_chain(path)
     if recipe is None:
         raise TrainConfigError(f"{path}: not a chain recipe (expected a `chain:` list)")
@@ -113,7 +114,7 @@ def load_chain(path: str | Path) -> list[TrainConfig]:
         if k < len(files) - 1 and cfg.dagger.average_from is None:
             raise TrainConfigError(f"{file}: dagger.average_from: leg {k + 1} of {path} must write average.pt "
                                    "for the next leg to start from (expected an iteration)")
-        legs.append(cfg)
+        legs.append(dataclasses.replace(cfg, seed=cfg.seed + seed_offset) if seed_offset else cfg)
     return legs
 
 
@@ -196,17 +197,18 @@ def _load_optimizer(path: Path) -> tuple[dict, dict]:
 def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = None,
                 progress: Callable[[int, str, dict], None] | None = None, evaluate: bool = True,
                 workers: int = 1, max_steps: int | None = None, fit_threads: int | None = None,
-                resume: bool = False) -> dict:
+                resume: bool = False, seed_offset: int = 0) -> dict:
     """Train every leg of the chain recipe at `path` into out/leg<k>/; returns (and writes to out/chain.json, after
     every leg) the chain's summary. progress(leg, event, record) wraps `train`'s progress with the leg number, and
     says `("kept", record)` of a leg `resume` keeps. `resume`: the legs out/chain.json records as finished from the
     same recipes are kept, not trained again (with carry_dataset, the next leg starts with the last kept leg's
     dataset.npz, and with carry_optimizer its optimizer.pt), so a stopped chain, or one given more legs, goes on where
-    it ended, bit for bit."""
+    it ended, bit for bit. `seed_offset` is added to every leg's seed: another draw of the same chain (its legs then
+    rebuild no committed checkpoint; resume keeps only legs trained with the same offset, by their recipe digests)."""
     from learn_hil.train.dagger import Dataset
     from learn_hil.train.trainer import train
 
-    legs = load_chain(path)
+    legs = load_chain(path, seed_offset)
     recipe = read_chain(path)
     carry, carry_opt = recipe.carry_dataset, recipe.carry_optimizer
     out = Path(out_dir)
@@ -230,7 +232,7 @@ def train_chain(path: str | Path, out_dir: str | Path, *, device: str | None = N
 
     def summary() -> dict:
         return {"chain": str(path), "carry_dataset": list(carry) if isinstance(carry, tuple) else carry,
-                "carry_optimizer": carry_opt, "legs": records,
+                "carry_optimizer": carry_opt, "seed_offset": seed_offset, "legs": records,
                 "minutes": kept_minutes + (time.perf_counter() - t0) / 60.0}
 
     for k, cfg in enumerate(legs[len(records):], start=len(records) + 1):
