@@ -79,6 +79,7 @@ def test_bad_base_is_named(tmp_path, files, match):
     ({"ppo": {"bc_weight": -1.0}}, "ppo.bc_weight"),
     ({"ppo": {"bc_replay_samples": -5}}, "ppo.bc_replay_samples"),
     ({"ppo": {"reward_weights": {"qo_typo": 5.0}}}, "ppo.reward_weights.qo_typo"),
+    ({"seed": -1}, "seed"),
     ([1, 2], "top level"),
 ])
 def test_bad_values_are_named(data, key):
@@ -111,6 +112,19 @@ def test_cli_bad_config_exits_2(tmp_path, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "ppo.bogus" in err and str(path) in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("args", [["--seed", "-1"], ["--seed-offset", "-57"]])
+def test_cli_a_negative_seed_exits_2(tmp_path, capsys, args):
+    from learn_hil.cli import main
+
+    recipe = Path(__file__).resolve().parents[1] / "learn_hil" / "policies" / "default_train.yaml"  # seed 56
+    with pytest.raises(SystemExit) as exc:
+        main(["train", str(recipe), *args, "--out", str(tmp_path / "out")])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "would be -1" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
 
 
 def test_cli_fit_threads_below_one_exits_2(tmp_path, capsys):

@@ -373,6 +373,10 @@ def test_a_seed_offset_draws_the_chain_again_and_resume_keeps_only_that_draw(tmp
     assert "seed: 14" in capsys.readouterr().out
     main(["train", str(tmp_path / "leg1.yaml"), "--show-config", "--seed-offset", "2"])  # a plain recipe too
     assert "seed: 5" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exc:  # leg 1's seed is 3
+        main(args + ["--out", str(tmp_path / "below"), "--seed-offset", "-4"])
+    assert exc.value.code == 2 and "leg 1 leg1.yaml's seed 3 would be -1" in capsys.readouterr().err
+    assert not (tmp_path / "below").exists()
 
 
 def test_cli_trains_a_chain_and_reports_each_leg(tmp_path, capsys, monkeypatch):

@@ -78,7 +78,10 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         if resume:
             raise TrainConfigError(f"--resume: {config} is not a chain recipe; only a chain's finished legs are kept")
         cfg = load_config(config)
-        cfg = with_seed(cfg, (cfg.seed if seed is None else seed) + seed_offset)
+        drawn = (cfg.seed if seed is None else seed) + seed_offset
+        if drawn < 0:
+            raise TrainConfigError(f"--seed/--seed-offset: {config}'s seed would be {drawn}; expected a seed >= 0")
+        cfg = with_seed(cfg, drawn)
         if show_config:
             print(cfg.to_yaml(), end="")
             return

@@ -114,6 +114,9 @@ def load_chain(path: str | Path, seed_offset: int = 0) -> list[TrainConfig]:
         if k < len(files) - 1 and cfg.dagger.average_from is None:
             raise TrainConfigError(f"{file}: dagger.average_from: leg {k + 1} of {path} must write average.pt "
                                    "for the next leg to start from (expected an iteration)")
+        if cfg.seed + seed_offset < 0:
+            raise TrainConfigError(f"--seed-offset {seed_offset}: leg {k + 1} {file.name}'s seed {cfg.seed} would be "
+                                   f"{cfg.seed + seed_offset}; expected a seed >= 0")
         legs.append(dataclasses.replace(cfg, seed=cfg.seed + seed_offset) if seed_offset else cfg)
     return legs
 

@@ -293,6 +293,8 @@ def _validate(cfg: TrainConfig, err) -> None:
     for key, v in positive.items():
         if v < 1:
             raise err(key, f"must be >= 1, got {v}")
+    if cfg.seed < 0:
+        raise err("seed", f"must be >= 0 (it seeds numpy's generator), got {cfg.seed}")
     for key, v in {"dagger.beta0": d.beta0, "dagger.beta_decay": d.beta_decay, "dagger.beta_min": d.beta_min}.items():
         if not 0.0 <= v <= 1.0:
             raise err(key, f"must be in [0, 1], got {v}")
