@@ -348,7 +348,8 @@ def test_a_seed_offset_draws_the_chain_again_and_resume_keeps_only_that_draw(tmp
 
     import learn_hil.train.chain as chain
     from learn_hil.cli import main
-    from learn_hil.train.trainer import train, with_seed
+    from learn_hil.train.config import with_seed
+    from learn_hil.train.trainer import train
 
     _write_legs(tmp_path)
     monkeypatch.setattr(chain, "train_chain", functools.partial(chain.train_chain, max_steps=30))  # short flights
@@ -360,8 +361,8 @@ def test_a_seed_offset_draws_the_chain_again_and_resume_keeps_only_that_draw(tmp
     assert [leg["seed"] for leg in own["legs"]] == [3, 4] and [leg["seed"] for leg in drawn["legs"]] == [13, 14]
     assert own["seed_offset"] == 0 and drawn["seed_offset"] == 10
     assert all(a["hash"] != b["hash"] for a, b in zip(own["legs"], drawn["legs"], strict=True))
-    alone = train(with_seed(load_config(tmp_path / "leg1.yaml"), 13), tmp_path / "alone", max_steps=30,
-                  evaluate=False)
+    leg1 = with_seed(load_config(tmp_path / "leg1.yaml"), 13, named="leg1.yaml")
+    alone = train(leg1, tmp_path / "alone", max_steps=30, evaluate=False)
     assert alone["average"]["hash"] == drawn["legs"][0]["hash"]
     capsys.readouterr()
     main(args + ["--out", str(tmp_path / "drawn"), "--seed-offset", "10", "--resume"])

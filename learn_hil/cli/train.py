@@ -61,8 +61,8 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
         from tqdm import tqdm
 
         from learn_hil.train.chain import read_chain
-        from learn_hil.train.config import TrainConfigError, load_config
-        from learn_hil.train.trainer import default_workers, train, with_seed
+        from learn_hil.train.config import TrainConfigError, load_config, with_seed
+        from learn_hil.train.trainer import default_workers, train
 
         if device is not None and device not in ("cpu", "cuda"):
             raise TrainConfigError(f"--device: expected cpu or cuda, got {device!r}")
@@ -77,11 +77,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             return
         if resume:
             raise TrainConfigError(f"--resume: {config} is not a chain recipe; only a chain's finished legs are kept")
-        cfg = load_config(config)
-        drawn = (cfg.seed if seed is None else seed) + seed_offset
-        if drawn < 0:
-            raise TrainConfigError(f"--seed/--seed-offset: {config}'s seed would be {drawn}; expected a seed >= 0")
-        cfg = with_seed(cfg, drawn)
+        cfg = with_seed(load_config(config), seed, seed_offset, named=f"--seed/--seed-offset: {config}")
         if show_config:
             print(cfg.to_yaml(), end="")
             return

@@ -37,7 +37,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from learn_hil.train.config import TrainConfig, TrainConfigError, load_config
+from learn_hil.train.config import TrainConfig, TrainConfigError, load_config, with_seed
 
 
 @dataclass(frozen=True)
@@ -114,10 +114,7 @@ def load_chain(path: str | Path, seed_offset: int = 0) -> list[TrainConfig]:
         if k < len(files) - 1 and cfg.dagger.average_from is None:
             raise TrainConfigError(f"{file}: dagger.average_from: leg {k + 1} of {path} must write average.pt "
                                    "for the next leg to start from (expected an iteration)")
-        if cfg.seed + seed_offset < 0:
-            raise TrainConfigError(f"--seed-offset {seed_offset}: leg {k + 1} {file.name}'s seed {cfg.seed} would be "
-                                   f"{cfg.seed + seed_offset}; expected a seed >= 0")
-        legs.append(dataclasses.replace(cfg, seed=cfg.seed + seed_offset) if seed_offset else cfg)
+        legs.append(with_seed(cfg, offset=seed_offset, named=f"--seed-offset {seed_offset}: leg {k + 1} {file.name}"))
     return legs
 
 

@@ -280,6 +280,15 @@ def _build(cls, data: dict, prefix: str, err):
     return cls(**kwargs)
 
 
+def with_seed(cfg: TrainConfig, seed: int | None = None, offset: int = 0, *, named: str) -> TrainConfig:
+    """`cfg` drawn with `seed` (default its own) plus `offset` (`--seed`, `--seed-offset`); a seed below 0 raises
+    TrainConfigError, its message starting with `named`."""
+    base = cfg.seed if seed is None else int(seed)
+    if base + offset < 0:
+        raise TrainConfigError(f"{named}'s seed {base} would be {base + offset}; expected a seed >= 0")
+    return cfg if base + offset == cfg.seed else dataclasses.replace(cfg, seed=base + offset)
+
+
 def _validate(cfg: TrainConfig, err) -> None:
     d = cfg.dagger
     positive = {"dagger.iterations": d.iterations, "dagger.worlds": d.worlds, "dagger.drones": d.drones,

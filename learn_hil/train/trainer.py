@@ -20,7 +20,6 @@ held-out score among the evaluated checkpoints whose hover final error is <= HOV
 from __future__ import annotations
 
 import csv
-import dataclasses
 import json
 import time
 from collections.abc import Callable
@@ -220,6 +219,3 @@ def default_workers() -> int:
 
     return max(1, os.cpu_count() or 1)
 
-
-def with_seed(cfg: TrainConfig, seed: int | None) -> TrainConfig:
-    return cfg if seed is None else dataclasses.replace(cfg, seed=int(seed))
