@@ -17,7 +17,14 @@ from learn_hil.sim.radio import RadioConfig
 from learn_hil.sim.simulator import Simulator
 from learn_hil.sim.world import make_scenario, mission_obstacles
 from learn_hil.train.config import expert_config, load_config
-from learn_hil.train.mirror import ACTION_INDEX, OBS_INDEX, TorchMirror, mirror_observation, mirror_thrusts
+from learn_hil.train.mirror import (
+    ACTION_INDEX,
+    OBS_INDEX,
+    OBS_SIGN,
+    TorchMirror,
+    mirror_observation,
+    mirror_thrusts,
+)
 
 SHIPPED_RECIPE = DEFAULT_RECIPE_FILE  # the shipped policy's recipe: its training expert
 
@@ -87,3 +94,10 @@ def test_the_torch_mirror_matches_numpy():
     mirror = TorchMirror(torch)
     np.testing.assert_array_equal(mirror.observations(torch.from_numpy(obs)).numpy(), mirror_observation(obs))
     np.testing.assert_array_equal(mirror.thrusts(torch.from_numpy(y)).numpy(), mirror_thrusts(y))
+    # the signed permutation itself, but a missing neighbor's placeholder kept
+    expect = (obs[:, OBS_INDEX] * OBS_SIGN).astype(np.float32)
+    expect[2, layout.SELF_DIM + 1] = obs[2, layout.SELF_DIM + 1]
+    np.testing.assert_array_equal(mirror_observation(obs), expect)
+    out = torch.full((6, layout.OBS_DIM), float("nan"))  # the fit's buffer: written whole, in place
+    assert mirror.observations(torch.from_numpy(obs), out=out) is out
+    np.testing.assert_array_equal(out.numpy(), expect)

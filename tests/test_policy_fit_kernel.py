@@ -118,9 +118,9 @@ def test_the_cache_is_reused_not_leaked():
     assert sum(len(v) for v in fit_kernel._POOL.values()) == 1
 
 
-def _one_target_library(tmp_path, target: str, lanes: int | None = None):
-    """actor_fit.c built for one target only (FIT_ONE_TARGET; `lanes`: FIT_LANES, floats a vector), loaded with the
-    kernels' signatures."""
+def _one_target_library(tmp_path, target: str, lanes: int | None = None, cols: int | None = None):
+    """actor_fit.c built for one target only (FIT_ONE_TARGET; `lanes`: FIT_LANES, floats a vector; `cols`: FIT_COLS,
+    vectors side by side in a linear layer's block of sums), loaded with the kernels' signatures."""
     import ctypes
     import platform
 
@@ -129,8 +129,8 @@ def _one_target_library(tmp_path, target: str, lanes: int | None = None):
 
     if platform.machine() != "x86_64":
         pytest.skip("the clones are x86-64 targets")
-    lib = tmp_path / f"libfit-{target.replace('=', '-')}-{lanes}.so"
-    width = [] if lanes is None else [f"-DFIT_LANES={lanes}"]
+    lib = tmp_path / f"libfit-{target.replace('=', '-')}-{lanes}-{cols}.so"
+    width = ([] if lanes is None else [f"-DFIT_LANES={lanes}"]) + ([] if cols is None else [f"-DFIT_COLS={cols}"])
     run_compiler([find_compiler(HOST_CC, "the test"), *CFLAGS, f'-DFIT_ONE_TARGET="{target}"', *width, "-shared",
                   "-o", str(lib), str(NATIVE_DIR / "actor_fit.c"), "-lm"], tmp_path, "actor_fit.c one-target build")
     loaded = ctypes.CDLL(str(lib))
@@ -194,10 +194,28 @@ def test_vectors_of_8_and_16_floats_give_the_same_bits(tmp_path):
         assert torch.equal(raw, a[0]) and all(torch.equal(x, y) for x, y in zip(grads, a[1], strict=True))
 
 
-def test_rollout_outputs_are_the_kernels_forward_and_the_module_elsewhere():
+def test_blocks_of_one_and_two_vectors_give_the_same_bits(tmp_path):
+    """A linear layer's block of sums (FIT_COLS vectors side by side, for speed) leaves each sum in its order: the
+    AVX2 target with blocks of 1 and 2 vectors computes the same outputs and gradients to the last bit, at widths
+    with no whole block (1, 12), a block and a vector left (24, 40), a scalar tail (20) and whole blocks (32, 64)."""
+    flags = open("/proc/cpuinfo").read()
+    if " avx2 " not in flags or " fma " not in flags:
+        pytest.skip("this CPU cannot run the x86-64-v3 target")
+    obs = torch.randn(203, 62)  # (not whole tiles of 32 or row groups of 4)
+    d_raw = torch.randn(203, 4)
+    one = _one_target_library(tmp_path, "arch=x86-64-v3", cols=1)
+    two = _one_target_library(tmp_path, "arch=x86-64-v3", cols=2)
+    for hidden in (1, 12, 20, 24, 32, 40, 64):
+        actor = _actor(hidden, seed=hidden)
+        a, b = _run_library(one, actor, obs, d_raw), _run_library(two, actor, obs, d_raw)
+        assert torch.equal(a[0], b[0]), hidden
+        assert all(torch.equal(x, y) for x, y in zip(a[1], b[1], strict=True)), hidden
+
+
+def test_forward_outputs_are_the_kernels_forward_and_the_module_elsewhere():
     actor = _actor(32, seed=3)
     obs = torch.randn(128, 62)
-    raw = fit_kernel.rollout_outputs(actor, obs)
+    raw = fit_kernel.forward_outputs(actor, obs)
     with torch.no_grad():
         ref = actor(obs)[0]
     assert not raw.requires_grad
@@ -207,7 +225,19 @@ def test_rollout_outputs_are_the_kernels_forward_and_the_module_elsewhere():
     assert torch.equal(raw, raw_fit)
     double = copy.deepcopy(actor).double()
     with torch.no_grad():
-        assert torch.equal(fit_kernel.rollout_outputs(double, obs.double()), double(obs.double())[0])
+        assert torch.equal(fit_kernel.forward_outputs(double, obs.double()), double(obs.double())[0])
     with torch_only():
-        assert torch.equal(fit_kernel.rollout_outputs(actor, obs), ref)
+        assert torch.equal(fit_kernel.forward_outputs(actor, obs), ref)
+
+
+def test_forward_outputs_in_pieces_and_on_threads_are_the_same_bits(monkeypatch):
+    """`forward_outputs` runs FORWARD_ROWS samples at a time (its cache stays small on a DAgger iteration's
+    samples); neither the pieces nor the thread count change a bit, and no samples give no outputs."""
+    actor = _actor(32, seed=5)
+    obs = torch.randn(301, 62)
+    whole = fit_kernel.forward_outputs(actor, obs)
+    monkeypatch.setattr(fit_kernel, "FORWARD_ROWS", 64)  # 4 whole pieces and one of 45
+    assert torch.equal(fit_kernel.forward_outputs(actor, obs), whole)
+    assert torch.equal(fit_kernel.forward_outputs(actor, obs, threads=3), whole)
+    assert fit_kernel.forward_outputs(actor, obs[:0]).shape == (0, 4)
 

@@ -19,8 +19,9 @@
  * scalar tails of a 16-float build round some gradients differently; tests/test_policy_fit_kernel.py builds each with
  * FIT_ONE_TARGET, FIT_LANES); the default clone (no FMA) rounds each product, about 1e-7 apart.
  *
- * tanh and exp are this file's own (fitTanh, fitExp; libm's are scalar calls): exp within 0.9 float32 ulp over
- * [-87, 0], tanh within 2.1e-7 absolute (4e-7 relative), measured against double precision on a grid of 1e-4 and 1e-5.
+ * tanh and exp are this file's own (vecTanh, vecExp, a vector of lanes at a time; libm's are scalar calls): exp
+ * within 0.9 float32 ulp over [-87, 0], tanh within 2.1e-7 absolute (4e-7 relative), measured against double
+ * precision on a grid of 1e-4 and 1e-5.
  */
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("O3", "fp-contract=fast")
@@ -56,67 +57,18 @@ typedef struct {
   int32_t obs, start[FIT_TOKENS], size[FIT_TOKENS];
 } FitDims;
 
-/* ------------------------------------------------------------------------------------------------- math -- */
+/* ---------------------------------------------------------------------------------------------- vectors -- */
 
-FIT_INLINE float fitBits(int32_t bits) {
-  float f;
-  memcpy(&f, &bits, sizeof f);
-  return f;
-}
-
-/* exp(z) for z in [-87, 0]: z = k ln2 + r, |r| <= ln2 / 2, a degree-7 Taylor polynomial of exp(r), times 2^k */
-FIT_INLINE float fitExp(float z) {
-  z = z < -87.0f ? -87.0f : z;
-  const float shifter = 12582912.0f; /* 1.5 * 2^23: adding it rounds to an integer */
-  float k = (z * 1.44269504f + shifter) - shifter;
-  float r = (z - k * 0.693145751953125f) - k * 1.428606765330187e-06f;
-  float p = 1.0f / 5040.0f;
-  p = p * r + 1.0f / 720.0f;
-  p = p * r + 1.0f / 120.0f;
-  p = p * r + 1.0f / 24.0f;
-  p = p * r + 1.0f / 6.0f;
-  p = p * r + 0.5f;
-  p = p * r + 1.0f;
-  p = p * r + 1.0f;
-  return p * fitBits(((int32_t)k + 127) << 23);
-}
-
-/* tanh(x): the odd Taylor series for |x| < 0.625, else (1 - e) / (1 + e) with e = exp(-2 |x|) (no cancellation:
- * e <= 0.29); exactly +-1 beyond 9 */
-FIT_INLINE float fitTanh(float x) {
-  float a = x < 0.0f ? -x : x;
-  float s = x * x;
-  float p = -929569.0f / 638512875.0f;
-  p = p * s + 21844.0f / 6081075.0f;
-  p = p * s - 1382.0f / 155925.0f;
-  p = p * s + 62.0f / 2835.0f;
-  p = p * s - 17.0f / 315.0f;
-  p = p * s + 2.0f / 15.0f;
-  p = p * s - 1.0f / 3.0f;
-  float small = a + a * (s * p);
-  float e = fitExp(-2.0f * (a < 9.0f ? a : 9.0f));
-  float large = (1.0f - e) / (1.0f + e);
-  float t = a < 0.625f ? small : large;
-  t = a < 9.0f ? t : 1.0f;
-  return x < 0.0f ? -t : t;
-}
-
-/* ------------------------------------------------------------------------------------------ linear layers -- */
-
-/* The three loops of a linear layer keep FIT_ROWS x FIT_LANES sums in vector registers over the loop they sum
- * along; a dimension that is not a multiple of FIT_LANES ends with a scalar loop. Each sum is taken in the order of
- * its index, as a scalar loop would. A vector is 8 floats, one AVX2 register (the x86-64-v4 clone runs it in the
- * lower half of an AVX-512 one): with 16, GCC kept the v3 clone's 64-byte sums in memory, and the fit ran 3x slower
- * on an AVX2 machine than with 8 (the same bits). */
+/* A vector is 8 floats, one AVX2 register (the x86-64-v4 clone runs it in the lower half of an AVX-512 one): with 16,
+ * GCC kept the v3 clone's 64-byte sums in memory, and the fit ran 3x slower on an AVX2 machine than with 8 (the same
+ * bits). */
 #ifndef FIT_LANES /* (the tests build 16 too, to hold the width to its claim) */
 #define FIT_LANES 8
 #endif
 #define FIT_DOT_LANES 16 /* fitDot's partial sums, in FIT_DOT_LANES / FIT_LANES vectors */
 #define FIT_ROWS 4
 typedef float FitVec __attribute__((vector_size(4 * FIT_LANES)));
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi" /* the vector helpers are always inlined: no call passes a FitVec */
-#endif
+typedef int32_t FitInt __attribute__((vector_size(4 * FIT_LANES))); /* FitVec's lanes as integers, and masks */
 
 FIT_INLINE FitVec vecLoad(const float *p) {
   FitVec v;
@@ -126,32 +78,166 @@ FIT_INLINE FitVec vecLoad(const float *p) {
 
 FIT_INLINE void vecStore(float *p, FitVec v) { memcpy(p, &v, sizeof v); }
 
+FIT_INLINE FitVec vecSplat(float f) { return (FitVec){0} + f; }
+
+/* lane l: a[l] where mask[l] (all ones: a comparison's true), else b[l] */
+FIT_INLINE FitVec vecSelect(FitInt mask, FitVec a, FitVec b) {
+  FitInt ia, ib;
+  memcpy(&ia, &a, sizeof ia);
+  memcpy(&ib, &b, sizeof ib);
+  FitInt out = (ia & mask) | (ib & ~mask);
+  FitVec f;
+  memcpy(&f, &out, sizeof f);
+  return f;
+}
+
+/* ------------------------------------------------------------------------------------------------- math -- */
+
+/* exp(z) for z in [-87, 0], lane by lane: z = k ln2 + r, |r| <= ln2 / 2, a degree-7 Taylor polynomial of exp(r),
+ * times 2^k */
+FIT_INLINE FitVec vecExp(FitVec z) {
+  z = vecSelect(z < -87.0f, vecSplat(-87.0f), z);
+  const float shifter = 12582912.0f; /* 1.5 * 2^23: adding it rounds to an integer */
+  FitVec k = (z * 1.44269504f + shifter) - shifter;
+  FitVec r = (z - k * 0.693145751953125f) - k * 1.428606765330187e-06f;
+  FitVec p = vecSplat(1.0f / 5040.0f);
+  p = p * r + 1.0f / 720.0f;
+  p = p * r + 1.0f / 120.0f;
+  p = p * r + 1.0f / 24.0f;
+  p = p * r + 1.0f / 6.0f;
+  p = p * r + 0.5f;
+  p = p * r + 1.0f;
+  p = p * r + 1.0f;
+  FitInt two_k = (__builtin_convertvector(k, FitInt) + 127) << 23;
+  FitVec scale;
+  memcpy(&scale, &two_k, sizeof scale);
+  return p * scale;
+}
+
+/* tanh(x), lane by lane: the odd Taylor series for |x| < 0.625, else (1 - e) / (1 + e) with e = exp(-2 |x|) (no
+ * cancellation: e <= 0.29); exactly +-1 beyond 9 */
+FIT_INLINE FitVec vecTanh(FitVec x) {
+  FitInt negative = x < 0.0f;
+  FitVec a = vecSelect(negative, -x, x);
+  FitVec s = x * x;
+  FitVec p = vecSplat(-929569.0f / 638512875.0f);
+  p = p * s + 21844.0f / 6081075.0f;
+  p = p * s - 1382.0f / 155925.0f;
+  p = p * s + 62.0f / 2835.0f;
+  p = p * s - 17.0f / 315.0f;
+  p = p * s + 2.0f / 15.0f;
+  p = p * s - 1.0f / 3.0f;
+  FitVec small = a + a * (s * p);
+  FitInt inside = a < 9.0f;
+  FitVec e = vecExp(-2.0f * vecSelect(inside, a, vecSplat(9.0f)));
+  FitVec large = (1.0f - e) / (1.0f + e);
+  FitVec t = vecSelect(a < 0.625f, small, large);
+  t = vecSelect(inside, t, vecSplat(1.0f));
+  return vecSelect(negative, -t, t);
+}
+
+/* x[i] = tanh(x[i]) for i < n, a vector at a time (the last one partly filled) */
+FIT_INLINE void fitTanhAll(float *x, int32_t n) {
+  int32_t i = 0;
+  for (; i + FIT_LANES <= n; i += FIT_LANES) vecStore(x + i, vecTanh(vecLoad(x + i)));
+  if (i < n) {
+    FitVec tail = {0};
+    memcpy(&tail, x + i, sizeof(float) * (size_t)(n - i));
+    tail = vecTanh(tail);
+    memcpy(x + i, &tail, sizeof(float) * (size_t)(n - i));
+  }
+}
+
+/* ------------------------------------------------------------------------------------------ linear layers -- */
+
+/* The three loops of a linear layer keep FIT_ROWS x V x FIT_LANES sums in vector registers over the loop they sum
+ * along (V = FIT_COLS vectors side by side, then 1 for what is left; each value loaded is used V or FIT_ROWS times,
+ * and FIT_ROWS x FIT_COLS independent sums keep the FMA units busy: with 4 x 1 each sum waited on the one before);
+ * a dimension that is not a multiple of FIT_LANES ends with a scalar loop. Each sum is taken in the order of its
+ * index, as a scalar loop would, so neither V nor FIT_ROWS changes a result. */
+#ifndef FIT_COLS /* (a test builds 1 too, to hold the blocking to that claim) */
+#define FIT_COLS 2
+#endif
+
 /* n rounded up to whole vectors */
 static inline int32_t fitPad(int32_t n) { return (n + FIT_LANES - 1) / FIT_LANES * FIT_LANES; }
+
+/* linForward's outputs o0 .. o0 + V vectors (V <= FIT_COLS, all within fitPad(out) and the first within out) */
+FIT_INLINE void linForwardCols(int V, int32_t o0, int32_t rows, int32_t in, int32_t out, const float *x, int32_t xs,
+                               const float *wt, int32_t wts, const float *b, float *y, int32_t ys) {
+  FitVec bias[FIT_COLS];
+  size_t keep[FIT_COLS];
+  for (int v = 0; v < V; v++) {
+    const int32_t left = out - o0 - v * FIT_LANES;
+    keep[v] = sizeof(float) * (size_t)(left < FIT_LANES ? (left > 0 ? left : 0) : FIT_LANES);
+    bias[v] = b ? vecLoad(b + o0 + v * FIT_LANES) : (FitVec){0};
+  }
+  int32_t r = 0;
+  for (; r + FIT_ROWS <= rows; r += FIT_ROWS) {
+    FitVec acc[FIT_ROWS][FIT_COLS];
+    for (int k = 0; k < FIT_ROWS; k++)
+      for (int v = 0; v < V; v++) acc[k][v] = bias[v];
+    for (int32_t i = 0; i < in; i++) {
+      FitVec w[FIT_COLS];
+      for (int v = 0; v < V; v++) w[v] = vecLoad(wt + (int64_t)i * wts + o0 + v * FIT_LANES);
+      for (int k = 0; k < FIT_ROWS; k++) {
+        const float xk = x[(int64_t)(r + k) * xs + i];
+        for (int v = 0; v < V; v++) acc[k][v] += xk * w[v];
+      }
+    }
+    for (int k = 0; k < FIT_ROWS; k++)
+      for (int v = 0; v < V; v++) memcpy(y + (int64_t)(r + k) * ys + o0 + v * FIT_LANES, &acc[k][v], keep[v]);
+  }
+  for (; r < rows; r++) {
+    FitVec acc[FIT_COLS];
+    for (int v = 0; v < V; v++) acc[v] = bias[v];
+    for (int32_t i = 0; i < in; i++) {
+      const float xr = x[(int64_t)r * xs + i];
+      for (int v = 0; v < V; v++) acc[v] += xr * vecLoad(wt + (int64_t)i * wts + o0 + v * FIT_LANES);
+    }
+    for (int v = 0; v < V; v++) memcpy(y + (int64_t)r * ys + o0 + v * FIT_LANES, &acc[v], keep[v]);
+  }
+}
 
 /* y[r][o] = b[o] + sum_i x[r][i] wt[i][o] for rows r < rows; x rows xs apart, y rows ys apart; wt (in, out) with
  * rows fitPad(out) apart and b (NULL: none) fitPad(out) long, both zero beyond out */
 FIT_INLINE void linForward(int32_t rows, int32_t in, int32_t out, const float *x, int32_t xs, const float *wt,
                            const float *b, float *y, int32_t ys) {
   const int32_t wts = fitPad(out);
-  for (int32_t o0 = 0; o0 < out; o0 += FIT_LANES) {
-    const size_t keep = sizeof(float) * (size_t)(out - o0 < FIT_LANES ? out - o0 : FIT_LANES);
-    FitVec bias = b ? vecLoad(b + o0) : (FitVec){0};
-    int32_t r = 0;
-    for (; r + FIT_ROWS <= rows; r += FIT_ROWS) {
-      FitVec acc[FIT_ROWS];
-      for (int k = 0; k < FIT_ROWS; k++) acc[k] = bias;
-      for (int32_t i = 0; i < in; i++) {
-        FitVec w = vecLoad(wt + (int64_t)i * wts + o0);
-        for (int k = 0; k < FIT_ROWS; k++) acc[k] += x[(int64_t)(r + k) * xs + i] * w;
+  int32_t o0 = 0;
+  for (; o0 + FIT_COLS * FIT_LANES <= wts; o0 += FIT_COLS * FIT_LANES)
+    linForwardCols(FIT_COLS, o0, rows, in, out, x, xs, wt, wts, b, y, ys);
+  for (; o0 < out; o0 += FIT_LANES) linForwardCols(1, o0, rows, in, out, x, xs, wt, wts, b, y, ys);
+}
+
+/* linInputGrad's inputs i0 .. i0 + V whole vectors */
+FIT_INLINE void linInputGradCols(int V, int32_t i0, int32_t rows, int32_t in, int32_t out, const float *dy,
+                                 int32_t dys, const float *w, float *dx, int32_t dxs, int add) {
+  int32_t r = 0;
+  for (; r + FIT_ROWS <= rows; r += FIT_ROWS) {
+    FitVec acc[FIT_ROWS][FIT_COLS];
+    for (int k = 0; k < FIT_ROWS; k++)
+      for (int v = 0; v < V; v++)
+        acc[k][v] = add ? vecLoad(dx + (int64_t)(r + k) * dxs + i0 + v * FIT_LANES) : (FitVec){0};
+    for (int32_t o = 0; o < out; o++) {
+      FitVec wv[FIT_COLS];
+      for (int v = 0; v < V; v++) wv[v] = vecLoad(w + (int64_t)o * in + i0 + v * FIT_LANES);
+      for (int k = 0; k < FIT_ROWS; k++) {
+        const float g = dy[(int64_t)(r + k) * dys + o];
+        for (int v = 0; v < V; v++) acc[k][v] += g * wv[v];
       }
-      for (int k = 0; k < FIT_ROWS; k++) memcpy(y + (int64_t)(r + k) * ys + o0, &acc[k], keep);
     }
-    for (; r < rows; r++) {
-      FitVec acc = bias;
-      for (int32_t i = 0; i < in; i++) acc += x[(int64_t)r * xs + i] * vecLoad(wt + (int64_t)i * wts + o0);
-      memcpy(y + (int64_t)r * ys + o0, &acc, keep);
+    for (int k = 0; k < FIT_ROWS; k++)
+      for (int v = 0; v < V; v++) vecStore(dx + (int64_t)(r + k) * dxs + i0 + v * FIT_LANES, acc[k][v]);
+  }
+  for (; r < rows; r++) {
+    FitVec acc[FIT_COLS];
+    for (int v = 0; v < V; v++) acc[v] = add ? vecLoad(dx + (int64_t)r * dxs + i0 + v * FIT_LANES) : (FitVec){0};
+    for (int32_t o = 0; o < out; o++) {
+      const float g = dy[(int64_t)r * dys + o];
+      for (int v = 0; v < V; v++) acc[v] += g * vecLoad(w + (int64_t)o * in + i0 + v * FIT_LANES);
     }
+    for (int v = 0; v < V; v++) vecStore(dx + (int64_t)r * dxs + i0 + v * FIT_LANES, acc[v]);
   }
 }
 
@@ -159,23 +245,9 @@ FIT_INLINE void linForward(int32_t rows, int32_t in, int32_t out, const float *x
 FIT_INLINE void linInputGrad(int32_t rows, int32_t in, int32_t out, const float *dy, int32_t dys, const float *w,
                              float *dx, int32_t dxs, int add) {
   int32_t i0 = 0;
-  for (; i0 + FIT_LANES <= in; i0 += FIT_LANES) {
-    int32_t r = 0;
-    for (; r + FIT_ROWS <= rows; r += FIT_ROWS) {
-      FitVec acc[FIT_ROWS];
-      for (int k = 0; k < FIT_ROWS; k++) acc[k] = add ? vecLoad(dx + (int64_t)(r + k) * dxs + i0) : (FitVec){0};
-      for (int32_t o = 0; o < out; o++) {
-        FitVec wv = vecLoad(w + (int64_t)o * in + i0);
-        for (int k = 0; k < FIT_ROWS; k++) acc[k] += dy[(int64_t)(r + k) * dys + o] * wv;
-      }
-      for (int k = 0; k < FIT_ROWS; k++) vecStore(dx + (int64_t)(r + k) * dxs + i0, acc[k]);
-    }
-    for (; r < rows; r++) {
-      FitVec acc = add ? vecLoad(dx + (int64_t)r * dxs + i0) : (FitVec){0};
-      for (int32_t o = 0; o < out; o++) acc += dy[(int64_t)r * dys + o] * vecLoad(w + (int64_t)o * in + i0);
-      vecStore(dx + (int64_t)r * dxs + i0, acc);
-    }
-  }
+  for (; i0 + FIT_COLS * FIT_LANES <= in; i0 += FIT_COLS * FIT_LANES)
+    linInputGradCols(FIT_COLS, i0, rows, in, out, dy, dys, w, dx, dxs, add);
+  for (; i0 + FIT_LANES <= in; i0 += FIT_LANES) linInputGradCols(1, i0, rows, in, out, dy, dys, w, dx, dxs, add);
   for (; i0 < in; i0++)
     for (int32_t r = 0; r < rows; r++) {
       float acc = add ? dx[(int64_t)r * dxs + i0] : 0.0f;
@@ -184,27 +256,43 @@ FIT_INLINE void linInputGrad(int32_t rows, int32_t in, int32_t out, const float 
     }
 }
 
+/* linWeightGrad's weight columns i0 .. i0 + V whole vectors */
+FIT_INLINE void linWeightGradCols(int V, int32_t i0, int32_t rows, int32_t in, int32_t out, const float *dy,
+                                  int32_t dys, const float *x, int32_t xs, float *dw) {
+  int32_t o = 0;
+  for (; o + FIT_ROWS <= out; o += FIT_ROWS) {
+    FitVec acc[FIT_ROWS][FIT_COLS];
+    for (int k = 0; k < FIT_ROWS; k++)
+      for (int v = 0; v < V; v++) acc[k][v] = vecLoad(dw + (int64_t)(o + k) * in + i0 + v * FIT_LANES);
+    for (int32_t r = 0; r < rows; r++) {
+      FitVec xv[FIT_COLS];
+      for (int v = 0; v < V; v++) xv[v] = vecLoad(x + (int64_t)r * xs + i0 + v * FIT_LANES);
+      for (int k = 0; k < FIT_ROWS; k++) {
+        const float g = dy[(int64_t)r * dys + o + k];
+        for (int v = 0; v < V; v++) acc[k][v] += g * xv[v];
+      }
+    }
+    for (int k = 0; k < FIT_ROWS; k++)
+      for (int v = 0; v < V; v++) vecStore(dw + (int64_t)(o + k) * in + i0 + v * FIT_LANES, acc[k][v]);
+  }
+  for (; o < out; o++) {
+    FitVec acc[FIT_COLS];
+    for (int v = 0; v < V; v++) acc[v] = vecLoad(dw + (int64_t)o * in + i0 + v * FIT_LANES);
+    for (int32_t r = 0; r < rows; r++) {
+      const float g = dy[(int64_t)r * dys + o];
+      for (int v = 0; v < V; v++) acc[v] += g * vecLoad(x + (int64_t)r * xs + i0 + v * FIT_LANES);
+    }
+    for (int v = 0; v < V; v++) vecStore(dw + (int64_t)o * in + i0 + v * FIT_LANES, acc[v]);
+  }
+}
+
 /* dw[o][i] += sum_r dy[r][o] x[r][i], db[o] += sum_r dy[r][o] (db may be NULL) */
 FIT_INLINE void linWeightGrad(int32_t rows, int32_t in, int32_t out, const float *dy, int32_t dys, const float *x,
                               int32_t xs, float *dw, float *db) {
   int32_t i0 = 0;
-  for (; i0 + FIT_LANES <= in; i0 += FIT_LANES) {
-    int32_t o = 0;
-    for (; o + FIT_ROWS <= out; o += FIT_ROWS) {
-      FitVec acc[FIT_ROWS];
-      for (int k = 0; k < FIT_ROWS; k++) acc[k] = vecLoad(dw + (int64_t)(o + k) * in + i0);
-      for (int32_t r = 0; r < rows; r++) {
-        FitVec xv = vecLoad(x + (int64_t)r * xs + i0);
-        for (int k = 0; k < FIT_ROWS; k++) acc[k] += dy[(int64_t)r * dys + o + k] * xv;
-      }
-      for (int k = 0; k < FIT_ROWS; k++) vecStore(dw + (int64_t)(o + k) * in + i0, acc[k]);
-    }
-    for (; o < out; o++) {
-      FitVec acc = vecLoad(dw + (int64_t)o * in + i0);
-      for (int32_t r = 0; r < rows; r++) acc += dy[(int64_t)r * dys + o] * vecLoad(x + (int64_t)r * xs + i0);
-      vecStore(dw + (int64_t)o * in + i0, acc);
-    }
-  }
+  for (; i0 + FIT_COLS * FIT_LANES <= in; i0 += FIT_COLS * FIT_LANES)
+    linWeightGradCols(FIT_COLS, i0, rows, in, out, dy, dys, x, xs, dw);
+  for (; i0 + FIT_LANES <= in; i0 += FIT_LANES) linWeightGradCols(1, i0, rows, in, out, dy, dys, x, xs, dw);
   for (; i0 < in; i0++) { /* the columns beyond the last whole vector: the sums run along o instead */
     int32_t o = 0;
     for (; o + FIT_LANES <= out; o += FIT_LANES) {
@@ -317,14 +405,13 @@ FIT_CLONES static void fitTileForward(const FitNet *net, int32_t rows, const flo
                                       float *u) {
   const int32_t h = net->h, nobs = net->dims.obs, th = FIT_TOKENS * h, h4 = 4 * h;
   const float *const *p = net->p;
-  const float *mean = p[P_MEAN];
+  const float *mean = p[P_MEAN], *den = net->den;
   for (int32_t r = 0; r < rows; r++)
-    for (int32_t i = 0; i < nobs; i++) c.xn[r * nobs + i] = (obs[(int64_t)r * nobs + i] - mean[i]) / net->den[i];
+    for (int32_t i = 0; i < nobs; i++) c.xn[r * nobs + i] = (obs[(int64_t)r * nobs + i] - mean[i]) / den[i];
   for (int tok = 0; tok < FIT_TOKENS; tok++) {
     float *e = c.e + tok * h;
     linForward(rows, net->dims.size[tok], h, c.xn + net->dims.start[tok], nobs, net->wt[tok], net->bias[tok], e, th);
-    for (int32_t r = 0; r < rows; r++)
-      for (int32_t j = 0; j < h; j++) e[r * th + j] = fitTanh(e[r * th + j]);
+    for (int32_t r = 0; r < rows; r++) fitTanhAll(e + r * th, h);
   }
   const int32_t tr = rows * FIT_TOKENS;
   linForward(tr, h, h, c.e, h, net->wqt, NULL, c.q, h);
@@ -339,11 +426,11 @@ FIT_CLONES static void fitTileForward(const FitNet *net, int32_t rows, const flo
         s[b] = fitDot(q + a * h, k + b * h, h) * net->scale;
         top = s[b] > top ? s[b] : top;
       }
-      for (int b = 0; b < FIT_TOKENS; b++) {
-        s[b] = fitExp(s[b] - top);
-        sum += s[b];
-      }
-      for (int b = 0; b < FIT_TOKENS; b++) att[a * FIT_TOKENS + b] = s[b] / sum;
+      FitVec shifted = {0}; /* the scores less their maximum, in lanes 0-2 */
+      for (int b = 0; b < FIT_TOKENS; b++) shifted[b] = s[b] - top;
+      FitVec w = vecExp(shifted);
+      for (int b = 0; b < FIT_TOKENS; b++) sum += w[b];
+      for (int b = 0; b < FIT_TOKENS; b++) att[a * FIT_TOKENS + b] = w[b] / sum;
       fitMix(o + a * h, att[a * FIT_TOKENS], v, att[a * FIT_TOKENS + 1], v + h, att[a * FIT_TOKENS + 2], v + 2 * h, h);
     }
   }
@@ -365,7 +452,7 @@ FIT_CLONES static void fitTileForward(const FitNet *net, int32_t rows, const flo
   }
   for (int32_t r = 0; r < rows; r++) memcpy(c.f + r * h4 + th, c.e + r * th, sizeof(float) * (size_t)h);
   linForward(rows, h4, h, c.f, h4, net->w1t, net->b1, c.hid, h);
-  for (int32_t i = 0; i < rows * h; i++) c.hid[i] = fitTanh(c.hid[i]);
+  fitTanhAll(c.hid, rows * h);
   linForward(rows, h, FIT_OUT, c.hid, h, net->w2t, net->b2, raw, FIT_OUT);
 }
 

@@ -3,10 +3,10 @@
 `fit_outputs(actor, obs, threads)` is `actor(obs)[0]`, the raw outputs (B, 4), differentiable in the actor's
 parameters, for the DAgger and PPO fits: where it applies (`applies`: a LearnActor on the CPU in float32 and a gradient
 wanted) it runs the kernel, one call forward and one backward over the minibatch on `threads` threads; everywhere
-else the module itself. `rollout_outputs(actor, obs)` is the forward alone, no gradient, for the DAgger rollouts'
-student (`learn_hil.train.rollout.FastStudent`): torch picks its kernels by the CPU's vector width (AVX2 and AVX-512
-round differently), so with torch's forward a recipe's rollouts, and so its samples and weights, differed between
-machines; with this one they do not. Other inference (experiments, replays, the fleet's Python policy) flies torch's
+else the module itself. `forward_outputs(actor, obs)` is the forward alone, no gradient, for the DAgger rollouts'
+student (`learn_hil.train.rollout.FastStudent`) and the DAgger loss on an iteration's new samples: torch picks its
+kernels by the CPU's vector width (AVX2 and AVX-512 round differently), so with torch's forward a recipe's rollouts,
+and so its samples and weights, differed between machines; with this one they do not. Other inference (experiments, replays, the fleet's Python policy) flies torch's
 expressions as before.
 
 The kernel and torch compute the same equations (`learn_hil.policy.model`) in float32, summed in other orders and
@@ -57,15 +57,23 @@ def fit_outputs(actor, obs: torch.Tensor, threads: int) -> torch.Tensor:
     return actor(obs)[0]
 
 
-def rollout_outputs(actor, obs: torch.Tensor) -> torch.Tensor:
-    """obs (B, 62) -> the raw outputs (B, 4) of `actor`, no gradient: the kernel's forward on one thread where it
-    computes (a LearnActor on the CPU in float32), else the module under torch.no_grad."""
+FORWARD_ROWS = 8192  # `forward_outputs` runs the kernel on this many samples at a time (a cache of about 26 MB)
+
+
+def forward_outputs(actor, obs: torch.Tensor, threads: int = 1) -> torch.Tensor:
+    """obs (B, 62) -> the raw outputs (B, 4) of `actor`, no gradient: the kernel's forward on `threads` threads where
+    it computes (a LearnActor on the CPU in float32), FORWARD_ROWS samples at a time, else the module under
+    torch.no_grad."""
     if not _computes(actor, obs):
         with torch.no_grad():
             return actor(obs)[0]
-    raw, cache = _forward(obs, actor.hidden, 1, [t.detach().contiguous() for t in _tensors(actor)])
-    _give(cache)  # (no backward to keep it for)
-    return raw
+    tensors = [t.detach().contiguous() for t in _tensors(actor)]
+    parts = []
+    for start in range(0, max(obs.shape[0], 1), FORWARD_ROWS):
+        raw, cache = _forward(obs[start:start + FORWARD_ROWS], actor.hidden, threads, tensors)
+        _give(cache)  # (no backward to keep it for)
+        parts.append(raw)
+    return parts[0] if len(parts) == 1 else torch.cat(parts)
 
 
 _POOL: dict[int, list[torch.Tensor]] = {}  # spare caches by size: a fresh 7 MB a step costs its page faults

@@ -1,5 +1,5 @@
 """`learn-hil bench rollouts`: one DAgger iteration's rollout batches flown one after another vs in parallel processes;
-and with the student's forward through the compiled actor kernel vs torch's module (`fit_kernel.rollout_outputs`);
+and with the student's forward through the compiled actor kernel vs torch's module (`fit_kernel.forward_outputs`);
 `learn-hil bench fit`: the fitting step on one thread vs on `dagger.FIT_THREADS`, and with the compiled actor kernel vs
 torch's autograd of the module (`learn_hil.policy.fit_kernel`).
 

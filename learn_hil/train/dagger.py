@@ -26,6 +26,7 @@ uniform reservoir of the evicted older ones.
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import time
@@ -233,12 +234,16 @@ def fit(actor, obs: np.ndarray, target: np.ndarray, *, epochs: int, batch_size: 
     kernel = fit_kernel.applies(actor, torch.from_numpy(obs[:1]).to(device))
     caller_threads = torch.get_num_threads()
     torch.set_num_threads(1 if kernel else threads)
+    # the objects alive now (torch's, the dataset's) are left out of the collections that the steps' short-lived
+    # objects trigger (a full one walks them all; about 5% of a step's time on one thread), and put back after
+    gc.freeze()
     try:
         return _fit(actor, obs, target, epochs=epochs, batch_size=batch_size, lr=lr, weight_decay=weight_decay,
                     loss_kind=loss_kind, rng=rng, device=device, optimizer=optimizer, weight=weight,
                     tilt_weight=tilt_weight, huber_delta=huber_delta, mirror=mirror, on_epoch=on_epoch,
                     threads=threads)
     finally:
+        gc.unfreeze()
         torch.set_num_threads(caller_threads)
 
 
@@ -262,7 +267,10 @@ def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind,
     if mirror:  # every sample's mirror image once, at rows m.. (a minibatch then takes rows, not a mirror each;
         # twice the samples' memory, about 0.3 GB more at 1.1 M samples)
         mirror_map = TorchMirror(torch, device)
-        x_all = torch.cat((x_all, mirror_map.observations(x_all)))
+        both = torch.empty((2 * m, x_all.shape[1]), dtype=x_all.dtype, device=device)
+        both[:m] = x_all
+        mirror_map.observations(x_all, out=both[m:])
+        x_all = both
         y_all = torch.cat((y_all, mirror_map.thrusts(y_all)))
     losses = []
     for _ in range(epochs):
@@ -291,11 +299,15 @@ def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind,
 
 
 def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device: str = "cpu",
-              tilt_weight: float = 1.0, huber_delta: float = 0.1) -> float:
+              tilt_weight: float = 1.0, huber_delta: float = 0.1, threads: int = FIT_THREADS) -> float:
+    """The mean loss of `actor` on (obs (M, 62), target (M, 4)), no gradient: its forward through the kernel on
+    `threads` threads where that computes (`fit_kernel.forward_outputs`; 4-6x torch's on an iteration's samples)."""
     import torch
 
+    from learn_hil.policy.fit_kernel import forward_outputs
+
     with torch.no_grad():
-        raw, _ = actor(torch.from_numpy(obs).to(device))
+        raw = forward_outputs(actor, torch.from_numpy(obs).to(device), threads)
         return float(imitation_loss(raw, torch.from_numpy(target).to(device), loss_kind, tilt_weight=tilt_weight,
                                     huber_delta=huber_delta))
 
@@ -367,7 +379,7 @@ def run_dagger(cfg: TrainConfig, actor, *, device: str = "cpu", on_iteration: Ca
         if not warm:
             normalizer.apply_to(actor)
         new_obs, new_tgt = np.concatenate(fresh_obs), np.concatenate(fresh_tgt)
-        loss_before = eval_loss(actor, new_obs, new_tgt, d.loss, device, d.tilt_weight, d.huber_delta)
+        loss_before = eval_loss(actor, new_obs, new_tgt, d.loss, device, d.tilt_weight, d.huber_delta, fit_threads)
         frac = it / max(d.iterations - 1, 1)
         lr = math.exp(math.log(d.lr) + frac * (math.log(d.lr_final) - math.log(d.lr)))
         obs, tgt = data.arrays()

@@ -85,10 +85,12 @@ class TorchMirror:
         self.action_index = torch.as_tensor(ACTION_INDEX, device=device)
         self.placeholder = torch.as_tensor(_PLACEHOLDER, device=device)
 
-    def observations(self, x):
-        """x (B, 62) -> its mirror images (a missing neighbor keeps the placeholder)."""
+    def observations(self, x, out=None):
+        """x (B, 62) -> its mirror images (a missing neighbor keeps the placeholder), written into `out` (B, 62)
+        when given (the columns gathered whole: twice as fast as indexing, which goes element by element)."""
         torch = self.torch
-        xm = x[:, self.index] * self.sign
+        xm = torch.index_select(x, 1, self.index) if out is None else torch.index_select(x, 1, self.index, out=out)
+        xm.mul_(self.sign)
         for k in range(layout.NEIGHBOR_K):
             base = layout.SELF_DIM + k * layout.NEIGHBOR_FEATURES
             missing = torch.all(x[:, base:base + 3] == self.placeholder, dim=1)

@@ -128,7 +128,7 @@ class FastStudent:
     Equivalent to `LearnController` with its asynchronous encoder cache (and no ToF filter): the
     simulator holds `tof_m` between ToF frames and `neighbor_obs` between table changes, so
     re-encoding the held inputs gives the same embeddings. `last_observation` (W, N, 62).
-    The forward is the compiled kernel's on the CPU (`fit_kernel.rollout_outputs`: the same on every
+    The forward is the compiled kernel's on the CPU (`fit_kernel.forward_outputs`: the same on every
     x86-64 vector width, where torch's is not, so a recipe's samples do not depend on the machine).
     """
 
@@ -142,12 +142,12 @@ class FastStudent:
 
     def act(self, sim) -> np.ndarray:
         from learn_hil.onboard.observation import build_observation
-        from learn_hil.policy.fit_kernel import rollout_outputs
+        from learn_hil.policy.fit_kernel import forward_outputs
 
         o = sim.observe()
         obs = build_observation(o["estimate"], o["goal"], o["neighbor_obs"], o["tof_m"])
         self.last_observation = obs
-        raw = rollout_outputs(self.actor, self.torch.from_numpy(obs.reshape(-1, layout.OBS_DIM)).to(self.device))
+        raw = forward_outputs(self.actor, self.torch.from_numpy(obs.reshape(-1, layout.OBS_DIM)).to(self.device))
         u = 0.5 * (np.clip(raw.cpu().numpy(), -1.0, 1.0) + 1.0)
         return u.reshape(obs.shape[:-1] + (4,))
 
