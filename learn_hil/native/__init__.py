@@ -36,7 +36,7 @@ HEADERS = tuple(sorted(NATIVE_DIR.glob("*.h")))
 # (no -Werror at run time: a newer compiler's new warning must not stop a user's simulation; the
 # test suite compiles the sources with WARNING_FLAGS, -Werror included)
 # (-Wno-psabi: actor_fit.c's vector helpers take and return vectors but are always inlined, so no call passes one
-# across the ABI GCC notes a change of; its diagnostic pragma does not silence that note)
+# across the ABI GCC notes a change of; its diagnostic pragma silences the warning, not the note)
 CFLAGS = ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", "-Wno-psabi",
           *[f for f in WARNING_FLAGS if f != "-Werror"]]
 

@@ -69,6 +69,9 @@ typedef struct {
 #define FIT_ROWS 4
 typedef float FitVec __attribute__((vector_size(4 * FIT_LANES)));
 typedef int32_t FitInt __attribute__((vector_size(4 * FIT_LANES))); /* FitVec's lanes as integers, and masks */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi" /* the vector helpers are always inlined: no call passes a FitVec */
+#endif
 
 FIT_INLINE FitVec vecLoad(const float *p) {
   FitVec v;
