@@ -6,8 +6,8 @@ wanted) it runs the kernel, one call forward and one backward over the minibatch
 else the module itself. `forward_outputs(actor, obs)` is the forward alone, no gradient, for the DAgger rollouts'
 student (`learn_hil.train.rollout.FastStudent`) and the DAgger loss on an iteration's new samples: torch picks its
 kernels by the CPU's vector width (AVX2 and AVX-512 round differently), so with torch's forward a recipe's rollouts,
-and so its samples and weights, differed between machines; with this one they do not. Other inference (experiments, replays, the fleet's Python policy) flies torch's
-expressions as before.
+and so its samples and weights, differed between machines; with this one they do not. Other inference (experiments,
+replays, the fleet's Python policy) flies torch's expressions as before.
 
 The kernel and torch compute the same equations (`learn_hil.policy.model`) in float32, summed in other orders and
 with the kernel's own tanh and exp (within 2.1e-7 and 0.9 ulp): they agree to about 1e-6, gradients included

@@ -301,7 +301,8 @@ def _fit(actor, obs, target, *, epochs, batch_size, lr, weight_decay, loss_kind,
 def eval_loss(actor, obs: np.ndarray, target: np.ndarray, loss_kind: str, device: str = "cpu",
               tilt_weight: float = 1.0, huber_delta: float = 0.1, threads: int = FIT_THREADS) -> float:
     """The mean loss of `actor` on (obs (M, 62), target (M, 4)), no gradient: its forward through the kernel on
-    `threads` threads where that computes (`fit_kernel.forward_outputs`; 4-6x torch's on an iteration's samples)."""
+    `threads` threads where that computes (`fit_kernel.forward_outputs`; torch's module took 1.9 s on one thread for
+    an iteration's 280,000 new samples)."""
     import torch
 
     from learn_hil.policy.fit_kernel import forward_outputs
