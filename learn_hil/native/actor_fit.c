@@ -165,40 +165,56 @@ FIT_INLINE void fitTanhAll(float *x, int32_t n) {
 /* n rounded up to whole vectors */
 static inline int32_t fitPad(int32_t n) { return (n + FIT_LANES - 1) / FIT_LANES * FIT_LANES; }
 
-/* linForward's outputs o0 .. o0 + V vectors (V <= FIT_COLS, all within fitPad(out) and the first within out) */
-FIT_INLINE void linForwardCols(int V, int32_t o0, int32_t rows, int32_t in, int32_t out, const float *x, int32_t xs,
-                               const float *wt, int32_t wts, const float *b, float *y, int32_t ys) {
-  FitVec bias[FIT_COLS];
+/* the first `bytes` of v to p: a whole vector as one store (a memcpy of a size the compiler cannot see is a call) */
+FIT_INLINE void blockStore(float *p, FitVec v, size_t bytes) {
+  if (bytes == sizeof v)
+    vecStore(p, v);
+  else
+    memcpy(p, &v, bytes);
+}
+
+/* The block of sums the three linear loops share: for rows t < rows (FIT_ROWS at a time, then one) and the V vectors
+ * of columns from c0 (V <= FIT_COLS),
+ *     c[t][col] = init + sum_j a[t ats + j ajs] m[j ms + col]    (j = 0 .. n - 1, in that order)
+ * init: bias[col] where bias is given, else what c holds (add; whole vectors only), else 0; c is written up to column
+ * `cols` (the first vector is within it). */
+FIT_INLINE void linBlock(int V, int32_t c0, int32_t rows, int32_t n, const float *a, int32_t ats, int32_t ajs,
+                         const float *m, int32_t ms, const float *bias, int add, float *c, int32_t cs, int32_t cols) {
   size_t keep[FIT_COLS];
   for (int v = 0; v < V; v++) {
-    const int32_t left = out - o0 - v * FIT_LANES;
+    const int32_t left = cols - c0 - v * FIT_LANES;
     keep[v] = sizeof(float) * (size_t)(left < FIT_LANES ? (left > 0 ? left : 0) : FIT_LANES);
-    bias[v] = b ? vecLoad(b + o0 + v * FIT_LANES) : (FitVec){0};
   }
-  int32_t r = 0;
-  for (; r + FIT_ROWS <= rows; r += FIT_ROWS) {
+  int32_t t = 0;
+  for (; t + FIT_ROWS <= rows; t += FIT_ROWS) {
     FitVec acc[FIT_ROWS][FIT_COLS];
     for (int k = 0; k < FIT_ROWS; k++)
-      for (int v = 0; v < V; v++) acc[k][v] = bias[v];
-    for (int32_t i = 0; i < in; i++) {
-      FitVec w[FIT_COLS];
-      for (int v = 0; v < V; v++) w[v] = vecLoad(wt + (int64_t)i * wts + o0 + v * FIT_LANES);
+      for (int v = 0; v < V; v++)
+        acc[k][v] = bias  ? vecLoad(bias + c0 + v * FIT_LANES)
+                    : add ? vecLoad(c + (int64_t)(t + k) * cs + c0 + v * FIT_LANES)
+                          : (FitVec){0};
+    for (int32_t j = 0; j < n; j++) {
+      FitVec mv[FIT_COLS];
+      for (int v = 0; v < V; v++) mv[v] = vecLoad(m + (int64_t)j * ms + c0 + v * FIT_LANES);
       for (int k = 0; k < FIT_ROWS; k++) {
-        const float xk = x[(int64_t)(r + k) * xs + i];
-        for (int v = 0; v < V; v++) acc[k][v] += xk * w[v];
+        const float s = a[(int64_t)(t + k) * ats + (int64_t)j * ajs];
+        for (int v = 0; v < V; v++) acc[k][v] += s * mv[v];
       }
     }
     for (int k = 0; k < FIT_ROWS; k++)
-      for (int v = 0; v < V; v++) memcpy(y + (int64_t)(r + k) * ys + o0 + v * FIT_LANES, &acc[k][v], keep[v]);
+      for (int v = 0; v < V; v++) blockStore(c + (int64_t)(t + k) * cs + c0 + v * FIT_LANES, acc[k][v], keep[v]);
   }
-  for (; r < rows; r++) {
+  for (; t < rows; t++) {
     FitVec acc[FIT_COLS];
-    for (int v = 0; v < V; v++) acc[v] = bias[v];
-    for (int32_t i = 0; i < in; i++) {
-      const float xr = x[(int64_t)r * xs + i];
-      for (int v = 0; v < V; v++) acc[v] += xr * vecLoad(wt + (int64_t)i * wts + o0 + v * FIT_LANES);
+    for (int v = 0; v < V; v++)
+      acc[v] = bias ? vecLoad(bias + c0 + v * FIT_LANES)
+               : add ? vecLoad(c + (int64_t)t * cs + c0 + v * FIT_LANES)
+                     : (FitVec){0};
+    for (int32_t j = 0; j < n; j++) {
+      const float s = a[(int64_t)t * ats + (int64_t)j * ajs];
+      for (int v = 0; v < V; v++) acc[v] += s * vecLoad(m + (int64_t)j * ms + c0 + v * FIT_LANES);
     }
-    for (int v = 0; v < V; v++) memcpy(y + (int64_t)r * ys + o0 + v * FIT_LANES, &acc[v], keep[v]);
+    for (int v = 0; v < V; v++) blockStore(c + (int64_t)t * cs + c0 + v * FIT_LANES, acc[v], keep[v]);
   }
 }
 
@@ -209,39 +225,8 @@ FIT_INLINE void linForward(int32_t rows, int32_t in, int32_t out, const float *x
   const int32_t wts = fitPad(out);
   int32_t o0 = 0;
   for (; o0 + FIT_COLS * FIT_LANES <= wts; o0 += FIT_COLS * FIT_LANES)
-    linForwardCols(FIT_COLS, o0, rows, in, out, x, xs, wt, wts, b, y, ys);
-  for (; o0 < out; o0 += FIT_LANES) linForwardCols(1, o0, rows, in, out, x, xs, wt, wts, b, y, ys);
-}
-
-/* linInputGrad's inputs i0 .. i0 + V whole vectors */
-FIT_INLINE void linInputGradCols(int V, int32_t i0, int32_t rows, int32_t in, int32_t out, const float *dy,
-                                 int32_t dys, const float *w, float *dx, int32_t dxs, int add) {
-  int32_t r = 0;
-  for (; r + FIT_ROWS <= rows; r += FIT_ROWS) {
-    FitVec acc[FIT_ROWS][FIT_COLS];
-    for (int k = 0; k < FIT_ROWS; k++)
-      for (int v = 0; v < V; v++)
-        acc[k][v] = add ? vecLoad(dx + (int64_t)(r + k) * dxs + i0 + v * FIT_LANES) : (FitVec){0};
-    for (int32_t o = 0; o < out; o++) {
-      FitVec wv[FIT_COLS];
-      for (int v = 0; v < V; v++) wv[v] = vecLoad(w + (int64_t)o * in + i0 + v * FIT_LANES);
-      for (int k = 0; k < FIT_ROWS; k++) {
-        const float g = dy[(int64_t)(r + k) * dys + o];
-        for (int v = 0; v < V; v++) acc[k][v] += g * wv[v];
-      }
-    }
-    for (int k = 0; k < FIT_ROWS; k++)
-      for (int v = 0; v < V; v++) vecStore(dx + (int64_t)(r + k) * dxs + i0 + v * FIT_LANES, acc[k][v]);
-  }
-  for (; r < rows; r++) {
-    FitVec acc[FIT_COLS];
-    for (int v = 0; v < V; v++) acc[v] = add ? vecLoad(dx + (int64_t)r * dxs + i0 + v * FIT_LANES) : (FitVec){0};
-    for (int32_t o = 0; o < out; o++) {
-      const float g = dy[(int64_t)r * dys + o];
-      for (int v = 0; v < V; v++) acc[v] += g * vecLoad(w + (int64_t)o * in + i0 + v * FIT_LANES);
-    }
-    for (int v = 0; v < V; v++) vecStore(dx + (int64_t)r * dxs + i0 + v * FIT_LANES, acc[v]);
-  }
+    linBlock(FIT_COLS, o0, rows, in, x, xs, 1, wt, wts, b, 0, y, ys, out);
+  for (; o0 < out; o0 += FIT_LANES) linBlock(1, o0, rows, in, x, xs, 1, wt, wts, b, 0, y, ys, out);
 }
 
 /* dx[r][i] (+)= sum_o dy[r][o] w[o][i]; w (out, in); `add` keeps what dx holds */
@@ -249,8 +234,8 @@ FIT_INLINE void linInputGrad(int32_t rows, int32_t in, int32_t out, const float 
                              float *dx, int32_t dxs, int add) {
   int32_t i0 = 0;
   for (; i0 + FIT_COLS * FIT_LANES <= in; i0 += FIT_COLS * FIT_LANES)
-    linInputGradCols(FIT_COLS, i0, rows, in, out, dy, dys, w, dx, dxs, add);
-  for (; i0 + FIT_LANES <= in; i0 += FIT_LANES) linInputGradCols(1, i0, rows, in, out, dy, dys, w, dx, dxs, add);
+    linBlock(FIT_COLS, i0, rows, out, dy, dys, 1, w, in, NULL, add, dx, dxs, in);
+  for (; i0 + FIT_LANES <= in; i0 += FIT_LANES) linBlock(1, i0, rows, out, dy, dys, 1, w, in, NULL, add, dx, dxs, in);
   for (; i0 < in; i0++)
     for (int32_t r = 0; r < rows; r++) {
       float acc = add ? dx[(int64_t)r * dxs + i0] : 0.0f;
@@ -259,43 +244,13 @@ FIT_INLINE void linInputGrad(int32_t rows, int32_t in, int32_t out, const float 
     }
 }
 
-/* linWeightGrad's weight columns i0 .. i0 + V whole vectors */
-FIT_INLINE void linWeightGradCols(int V, int32_t i0, int32_t rows, int32_t in, int32_t out, const float *dy,
-                                  int32_t dys, const float *x, int32_t xs, float *dw) {
-  int32_t o = 0;
-  for (; o + FIT_ROWS <= out; o += FIT_ROWS) {
-    FitVec acc[FIT_ROWS][FIT_COLS];
-    for (int k = 0; k < FIT_ROWS; k++)
-      for (int v = 0; v < V; v++) acc[k][v] = vecLoad(dw + (int64_t)(o + k) * in + i0 + v * FIT_LANES);
-    for (int32_t r = 0; r < rows; r++) {
-      FitVec xv[FIT_COLS];
-      for (int v = 0; v < V; v++) xv[v] = vecLoad(x + (int64_t)r * xs + i0 + v * FIT_LANES);
-      for (int k = 0; k < FIT_ROWS; k++) {
-        const float g = dy[(int64_t)r * dys + o + k];
-        for (int v = 0; v < V; v++) acc[k][v] += g * xv[v];
-      }
-    }
-    for (int k = 0; k < FIT_ROWS; k++)
-      for (int v = 0; v < V; v++) vecStore(dw + (int64_t)(o + k) * in + i0 + v * FIT_LANES, acc[k][v]);
-  }
-  for (; o < out; o++) {
-    FitVec acc[FIT_COLS];
-    for (int v = 0; v < V; v++) acc[v] = vecLoad(dw + (int64_t)o * in + i0 + v * FIT_LANES);
-    for (int32_t r = 0; r < rows; r++) {
-      const float g = dy[(int64_t)r * dys + o];
-      for (int v = 0; v < V; v++) acc[v] += g * vecLoad(x + (int64_t)r * xs + i0 + v * FIT_LANES);
-    }
-    for (int v = 0; v < V; v++) vecStore(dw + (int64_t)o * in + i0 + v * FIT_LANES, acc[v]);
-  }
-}
-
 /* dw[o][i] += sum_r dy[r][o] x[r][i], db[o] += sum_r dy[r][o] (db may be NULL) */
 FIT_INLINE void linWeightGrad(int32_t rows, int32_t in, int32_t out, const float *dy, int32_t dys, const float *x,
                               int32_t xs, float *dw, float *db) {
   int32_t i0 = 0;
   for (; i0 + FIT_COLS * FIT_LANES <= in; i0 += FIT_COLS * FIT_LANES)
-    linWeightGradCols(FIT_COLS, i0, rows, in, out, dy, dys, x, xs, dw);
-  for (; i0 + FIT_LANES <= in; i0 += FIT_LANES) linWeightGradCols(1, i0, rows, in, out, dy, dys, x, xs, dw);
+    linBlock(FIT_COLS, i0, out, rows, dy, 1, dys, x, xs, NULL, 1, dw, in, in);
+  for (; i0 + FIT_LANES <= in; i0 += FIT_LANES) linBlock(1, i0, out, rows, dy, 1, dys, x, xs, NULL, 1, dw, in, in);
   for (; i0 < in; i0++) { /* the columns beyond the last whole vector: the sums run along o instead */
     int32_t o = 0;
     for (; o + FIT_LANES <= out; o += FIT_LANES) {
