@@ -12,7 +12,6 @@ from learn_hil.control.sbc import (
     SafetyFilter,
     SBCConfig,
     all_rows,
-    barrier_rows,
     neighbor_rows,
     obstacle_rows,
     wall_rows,
@@ -133,9 +132,8 @@ def test_pair_barrier_derivative_matches_finite_difference():
             d = np.linalg.norm(dp)
             return np.sqrt(4 * alpha * (d - cfg.safety_distance_m)) + dp @ dv / d
 
-        dp, dv = p_i - p_j, v_i - v_j
-        d = np.linalg.norm(dp)
-        g, b, h = barrier_rows(dp / d, d, cfg.safety_distance_m, 2 * alpha, 0.5, dv, 1 / d, cfg)
+        g, b, h, _ = (r[0, 0] for r in neighbor_rows(p_i[None], v_i[None], p_j[None, None], v_j[None, None],
+                                                     np.ones((1, 1), bool), cfg))
         c = b / 0.5 - cfg.class_k_gain * h**3
         eps = 1e-6
         h_dot_fd = (h_of(eps) - h_of(-eps)) / (2 * eps)

@@ -139,3 +139,35 @@ def test_native_kernels_compile_warning_free(tmp_path):
     fb.strict_compile(fb.HOST_CC, ["-std=c11", "-O2", "-fPIC", "-ffp-contract=off", *fb.WARNING_FLAGS], list(SOURCES),
                       [NATIVE_DIR], tmp_path)
     assert len(SOURCES) >= 6 and all((tmp_path / (src.stem + ".o")).is_file() for src in SOURCES)
+
+
+def test_ptr_is_the_arrays_data_address():
+    from learn_hil.native import ptr
+
+    a = np.arange(24.0).reshape(4, 6)
+    for x in (a, a[1:], a[2], np.zeros(0), np.ones(3, np.float32), np.array(3.0), a.view(np.uint8)):
+        assert ptr(x) == x.__array_interface__["data"][0]
+    assert ptr(None) is None
+
+
+def test_kernels_read_converted_copies_of_their_inputs():
+    """Inputs that need a copy (float32, strided, a bool mask as ints) give what their contiguous float64 forms give:
+    each copy is held until the kernel returns (a temporary freed once its address is taken would be read after
+    its memory went to the next copy)."""
+    rng = np.random.default_rng(4)
+    b, s = 64, 6
+    self_pos, self_vel = rng.normal(0, 1, (b, 3)), rng.normal(0, 1, (b, 3))
+    nbr_pos, nbr_vel = rng.normal(0, 1, (b, s, 3)), rng.normal(0, 1, (b, s, 3))
+    valid, ids = rng.random((b, s)) < 0.7, np.arange(s)
+    want = neighbor_observation(self_pos, self_vel, nbr_pos, nbr_vel, valid, ids)
+    wide = lambda x: np.repeat(x, 2, axis=-1)[..., ::2]  # noqa: E731 - the same values, strided
+    got = neighbor_observation(wide(self_pos), wide(self_vel), wide(nbr_pos), wide(nbr_vel), valid.astype(np.int8),
+                               ids.astype(np.int32))
+    assert np.array_equal(want[0], got[0]) and np.array_equal(want[1], got[1])
+    xy = rng.uniform(-2, 2, (b, 2))
+    obstacles, radius = rng.uniform(-3, 3, (b, 5, 2)), rng.uniform(0.1, 0.4, (b, 5))
+    mask, half_room = np.ones((b, 5), bool), np.full((b, 2), 4.0)
+    yaw = rng.uniform(-3, 3, b)
+    want = tof.cast_rays(xy, yaw, obstacles, radius, mask, half_room)
+    got = tof.cast_rays(wide(xy), wide(yaw[:, None])[:, 0], wide(obstacles), wide(radius), mask, wide(half_room))
+    assert np.array_equal(want, got)

@@ -134,3 +134,53 @@ def test_a_short_training_run_gives_the_same_weights_whichever_cpu_kernels_torch
         pytest.skip("torch's baseline kernels round as this CPU's do")
     assert runs["baseline"][1:] == runs["best"][1:]
     assert runs["best"][-1] != runs["best"][-2]  # and the run trains
+
+
+_EXPERT_FLIGHT = """
+import hashlib, sys, numpy
+from learn_hil.control import SBCController
+from learn_hil.policy.checkpoint import DEFAULT_RECIPE_FILE
+from learn_hil.sim.simulator import Simulator, plan_worlds
+from learn_hil.train.config import expert_config, load_config
+from learn_hil.train.rollout import sample_batch
+cfg = load_config(DEFAULT_RECIPE_FILE)
+rng = numpy.random.default_rng(3)
+batch = sample_batch(rng, 2, 8, cfg.scenarios, cfg.randomization)
+sim = Simulator(batch.missions, seed=batch.seed, params=batch.params, radio=batch.radio,
+                trajectories=plan_worlds(batch.missions))
+expert = SBCController(expert_config(cfg))
+expert.reset(sim)
+digest = hashlib.sha1()
+for _ in range(int(sys.argv[1])):
+    u = expert.act(sim)
+    digest.update(u.tobytes() + sim.goal.tobytes())
+    sim.step(u)
+x = numpy.linspace(0.01, 3.0, 4001)
+probe = numpy.concatenate([x ** 7.3, numpy.arcsin(x / 3.0), numpy.arctan2(x, 1.0), numpy.exp(x)])
+print(hashlib.sha1(probe.tobytes()).hexdigest(), digest.hexdigest(), hashlib.sha1(sim.pos.tobytes()).hexdigest())
+"""
+
+
+def test_the_experts_flight_is_the_same_with_or_without_numpys_avx512_functions():
+    """numpy's AVX-512 builds of pow, exp, log, atan, asin and atan2 round otherwise than libm, which numpy calls on
+    every other x86-64 CPU. A recipe's samples pass through those in the min-snap planning, the simulator's constants
+    and the expert, which use libm's instead (`learn_hil.native.libm`, native/sbc.c), so the expert flies the same
+    float64 states and thrusts on an AVX-512 machine as on an AVX2 one (and so a recipe draws the same samples and
+    weights). Here numpy with its AVX-512 functions and without them (NPY_DISABLE_CPU_FEATURES), on a CPU that has
+    them; the numpy probe checks that the switch took effect."""
+    from numpy._core._multiarray_umath import __cpu_features__
+
+    if not __cpu_features__.get("AVX512_SKX"):
+        pytest.skip("no AVX-512 here: numpy runs its libm paths already")
+    runs = {}
+    for name in ("avx2", "avx512"):
+        env = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+        env["OMP_NUM_THREADS"] = "1"
+        if name == "avx2":
+            env["NPY_DISABLE_CPU_FEATURES"] = "AVX512_ICL AVX512_SPR X86_V4"
+        out = subprocess.run([sys.executable, "-c", _EXPERT_FLIGHT, "150"], env=env, capture_output=True, text=True,
+                             timeout=600)
+        assert out.returncode == 0, out.stderr[-2000:]
+        runs[name] = out.stdout.split()
+    assert runs["avx2"][0] != runs["avx512"][0], "numpy's AVX-512 functions were not switched off"
+    assert runs["avx2"][1:] == runs["avx512"][1:]

@@ -69,7 +69,7 @@ class ActiveSetQP:
         self.n_problems = n_problems
         self.n_rows = n_rows
         self.box = float(box)
-        self.screen = screen  # kept for the common signature: the method needs no screening
+        self.screen = screen  # kept for the common signature: the method's first step is the screen
         self.last_iterations = 0
         self.last_infeasible = 0
         self.last_unfinished = 0
@@ -80,26 +80,19 @@ class ActiveSetQP:
     ) -> tuple[np.ndarray, np.ndarray]:
         """a_des (B, 3), g (B, m, 3), b (B, m), active (B, m) bool -> (a (B, 3), feasible (B,) bool)."""
         a_des = np.asarray(a_des, dtype=float)
-        x = np.clip(a_des, -self.box, self.box)
-        feasible = np.ones(len(a_des), dtype=bool)
-        self.last_iterations = self.last_infeasible = self.last_unfinished = 0
-        self.last_status = "screened"
-        # the clipped a_des meeting every row is the optimum (what the method's first step checks)
-        slack = np.einsum("bmi,bi->bm", g, x) - b
-        hard = np.flatnonzero(np.any(active & (slack > 0.0), axis=1))
-        if hard.size == 0:
-            return x, feasible
-        xh, status, _, iterations = solve_active_set(a_des[hard], g[hard], b[hard], active[hard], self.box)
+        if len(a_des) == 0:
+            return np.zeros((0, 3)), np.ones(0, dtype=bool)
+        # every problem goes to the kernel: its first step is the screen (the box-clipped a_des meeting every row is
+        # the optimum, returned as it is)
+        x, status, _, iterations = solve_active_set(a_des, g, b, active, self.box)
         ok = status == OPTIMAL
         unfinished = status == UNFINISHED
         if unfinished.any():
-            slack_h = np.einsum("bmi,bi->bm", g[hard], xh) - b[hard]
-            met = np.all(~active[hard] | (slack_h <= 1e-6), axis=1) & np.all(np.abs(xh) <= self.box + 1e-6, axis=1)
+            slack = np.einsum("bmi,bi->bm", g, x) - b
+            met = np.all(~active | (slack <= 1e-6), axis=1) & np.all(np.abs(x) <= self.box + 1e-6, axis=1)
             ok |= unfinished & met
-        x[hard] = xh
-        feasible[hard] = ok
         self.last_iterations = iterations
         self.last_infeasible = int(np.sum(status == INFEASIBLE))
         self.last_unfinished = int(unfinished.sum())
         self.last_status = "solved"
-        return x, feasible
+        return x, ok

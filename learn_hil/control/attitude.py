@@ -4,7 +4,10 @@ A desired world acceleration (without gravity) and a desired yaw become a collec
 body torques, which the mixer of `learn_hil.sim.params` turns into four normalised rotor thrusts
 in [0, 1] (motor order m1 front-right, m2 back-right, m3 back-left, m4 front-left).
 
-Everything is vectorised over arbitrary leading dimensions, typically (W, N) = (worlds, drones).
+Everything takes arbitrary leading dimensions, typically (W, N) = (worlds, drones), and runs per drone in C
+(`learn_hil/native/attitude.c`), numpy's operations in the same order, so the thrusts are bit for bit what the
+vectorised numpy code gave (tests/test_control_kernels.py holds it; the torque-to-rotor product is the fused
+multiply-add chain numpy's matmul got from BLAS).
 
 Math (R body->world, e3 = (0, 0, 1), J = diag inertia):
     F_des = m (a_des + g e3)                   desired force, world frame
@@ -17,6 +20,7 @@ Math (R body->world, e3 = (0, 0, 1), J = diag inertia):
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -48,38 +52,46 @@ def _gain_vectors(params: QuadParams, gains: AttitudeGains) -> tuple[np.ndarray,
     return inertia * wn**2, inertia * 2.0 * zeta * wn
 
 
+@functools.lru_cache(maxsize=64)
+def _packed(params: QuadParams, gains: AttitudeGains) -> np.ndarray:
+    """The loop's constants for the kernels of learn_hil/native/attitude.c (P_*), in their order."""
+    k_rot, k_omega = _gain_vectors(params, gains)
+    mix = np.linalg.inv(mixer_matrix(params))[:, 1:].T  # (3, 4): rotor thrusts per unit torque
+    return np.concatenate([
+        [gains.min_vertical_acc_mps2, math.tan(gains.max_tilt_rad), params.gravity_mps2, params.mass_kg,
+         params.drag_coeff_kgps], k_rot, k_omega, np.asarray(params.inertia_kgm2, dtype=float),
+        [params.max_rotor_thrust_n], mix.reshape(-1)]).astype(float)
+
+
+def _flat(a, lead: tuple[int, ...], tail: tuple[int, ...]) -> np.ndarray:
+    """`a` broadcast to lead + tail as a C-contiguous float64 (n, *tail) array (itself, reshaped, where it is one)."""
+    from learn_hil.native import contiguous
+
+    a = np.asarray(a, dtype=float)
+    if a.shape != lead + tail:
+        a = np.broadcast_to(a, lead + tail)
+    return contiguous(a).reshape((-1,) + tail)
+
+
 def limit_acceleration(acc_mps2: np.ndarray, gains: AttitudeGains, g: float) -> np.ndarray:
-    """(..., 3) -> (..., 3): clamp the vertical part and the tilt the thrust vector needs."""
-    acc = np.array(acc_mps2, dtype=float, copy=True)
-    acc[..., 2] = np.maximum(acc[..., 2], gains.min_vertical_acc_mps2)
-    horizontal = np.linalg.norm(acc[..., :2], axis=-1)
-    max_horizontal = math.tan(gains.max_tilt_rad) * (acc[..., 2] + g)
-    scale = np.where(horizontal > max_horizontal, max_horizontal / np.maximum(horizontal, 1e-12), 1.0)
-    acc[..., :2] *= scale[..., None]
+    """(..., 3) -> (..., 3): clamp the vertical part and the tilt the thrust vector needs (the kernel `attLimit`)."""
+    from learn_hil.native import kernels, ptr
+
+    acc = np.array(acc_mps2, dtype=float, copy=True, order="C")
+    kernels().attLimit(acc.size // 3, ptr(acc), float(gains.min_vertical_acc_mps2), math.tan(gains.max_tilt_rad),
+                       float(g))
     return acc
 
 
 def desired_rotation(force_world: np.ndarray, yaw_rad: np.ndarray) -> np.ndarray:
-    """(..., 3) desired force and (...) yaw -> (..., 3, 3) desired rotation, body->world."""
-    z_b = force_world / np.maximum(np.linalg.norm(force_world, axis=-1, keepdims=True), 1e-9)
-    yaw = np.asarray(yaw_rad, dtype=float)
-    x_c = np.stack([np.cos(yaw), np.sin(yaw), np.zeros_like(yaw)], axis=-1)
-    y_b = np.cross(z_b, x_c)
-    norm_y = np.linalg.norm(y_b, axis=-1, keepdims=True)
-    # thrust axis horizontal and along the heading: any y_b orthogonal to z_b will do
-    fallback = np.cross(z_b, np.broadcast_to([0.0, 0.0, 1.0], z_b.shape))
-    y_b = np.where(norm_y > 1e-6, y_b, fallback)
-    y_b /= np.maximum(np.linalg.norm(y_b, axis=-1, keepdims=True), 1e-12)
-    x_b = np.cross(y_b, z_b)
-    return np.stack([x_b, y_b, z_b], axis=-1)
+    """(..., 3) desired force and (...) yaw -> (..., 3, 3) desired rotation, body->world (`attDesiredRotation`)."""
+    from learn_hil.native import kernels, ptr
 
-
-def _vee_skew_part(m: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) -> (..., 3): vee(m - m^T) / 2 for m = R_des^T R."""
-    return 0.5 * np.stack(
-        [m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]],
-        axis=-1,
-    )
+    lead = np.broadcast_shapes(np.shape(force_world)[:-1], np.shape(yaw_rad))
+    force, yaw = _flat(force_world, lead, (3,)), _flat(yaw_rad, lead, ())
+    rot = np.empty(lead + (3, 3))
+    kernels().attDesiredRotation(len(force), ptr(force), ptr(yaw), ptr(rot))
+    return rot
 
 
 def geometric_wrench(
@@ -93,62 +105,51 @@ def geometric_wrench(
     params: QuadParams = CF21,
     gains: AttitudeGains | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Collective thrust (..., ) in N and body torques (..., 3) in N m.
+    """Collective thrust (..., ) in N and body torques (..., 3) in N m (the kernel `attWrench`).
 
     acc_des_mps2 (..., 3) world, without gravity; yaw_des_rad (...); rot (..., 3, 3) body->world;
     omega_radps (..., 3) body; omega_des_radps (..., 3) body feed-forward (e.g. the goal's);
     vel_mps (..., 3) world, when given the model's linear drag c v is compensated.
     """
-    gains = gains or AttitudeGains()
-    g = params.gravity_mps2
-    acc = limit_acceleration(acc_des_mps2, gains, g)
-    acc[..., 2] += g
-    force = params.mass_kg * acc
-    if vel_mps is not None:
-        force = force + params.drag_coeff_kgps * np.asarray(vel_mps, dtype=float)
-    rot_des = desired_rotation(force, yaw_des_rad)
-    collective = np.einsum("...i,...i->...", force, rot[..., :, 2])
-    collective = np.maximum(collective, 0.0)
+    return _wrench(acc_des_mps2, yaw_des_rad, rot, omega_radps, omega_des_radps, vel_mps, params, gains)[:2]
 
-    rdes_t_r = np.einsum("...ji,...jk->...ik", rot_des, rot)
-    e_rot = _vee_skew_part(rdes_t_r)
-    omega = np.asarray(omega_radps, dtype=float)
-    if omega_des_radps is None:
-        e_omega = omega
-    else:
-        # omega_des expressed in the body frame: R^T R_des w_des (w_des is in the desired body frame)
-        r_t_rdes = np.swapaxes(rdes_t_r, -1, -2)
-        e_omega = omega - np.einsum("...ij,...j->...i", r_t_rdes, omega_des_radps)
-    k_rot, k_omega = _gain_vectors(params, gains)
-    inertia = np.asarray(params.inertia_kgm2)
-    gyro = np.cross(omega, inertia * omega)
-    torque = -k_rot * e_rot - k_omega * e_omega + gyro
-    return collective, torque
+
+def _wrench(acc_des, yaw_des, rot, omega, omega_des, vel, params: QuadParams, gains: AttitudeGains | None,
+            thrusts: bool = False):
+    """(collective, torque, thrusts or None) of `attWrench` / `attThrusts` over the broadcast leading shape."""
+    from learn_hil.native import kernels, ptr
+
+    shapes = [np.shape(acc_des)[:-1], np.shape(yaw_des), np.shape(rot)[:-2], np.shape(omega)[:-1]]
+    shapes += [np.shape(a)[:-1] for a in (omega_des, vel) if a is not None]
+    lead = np.broadcast_shapes(*shapes)
+    acc, yaw = _flat(acc_des, lead, (3,)), _flat(yaw_des, lead, ())
+    rot_f, omega_f = _flat(rot, lead, (3, 3)), _flat(omega, lead, (3,))
+    omega_des_f = None if omega_des is None else _flat(omega_des, lead, (3,))
+    vel_f = None if vel is None else _flat(vel, lead, (3,))
+    p = _packed(params, gains or AttitudeGains())
+    collective, torque = np.empty(lead), np.empty(lead + (3,))
+    out = np.empty(lead + (4,)) if thrusts else None
+    call = kernels().attThrusts if thrusts else kernels().attWrench
+    call(len(acc), ptr(acc), ptr(yaw), ptr(rot_f), ptr(omega_f), ptr(omega_des_f), ptr(vel_f), ptr(p),
+         ptr(collective), ptr(torque), ptr(out))
+    return collective, torque, out
 
 
 def wrench_to_normalized(
     collective_n: np.ndarray, torque_nm: np.ndarray, *, params: QuadParams = CF21
 ) -> np.ndarray:
-    """(...) collective N and (..., 3) torques N m -> (..., 4) normalised rotor thrusts in [0, 1].
+    """(...) collective N and (..., 3) torques N m -> (..., 4) normalised rotor thrusts in [0, 1] (`attMix`).
 
     Saturation keeps attitude first: the collective is moved (within [0, 4 f_max]) so that the
     torque part fits, then each rotor is clipped.
     """
-    f_max = params.max_rotor_thrust_n
-    inv = np.linalg.inv(mixer_matrix(params))
-    torque_part = np.asarray(torque_nm) @ inv[:, 1:].T  # (..., 4) per-rotor thrust from torques
-    base = np.clip(collective_n, 0.0, 4.0 * f_max)[..., None] / 4.0
-    rotor = base + torque_part
-    # shift all rotors together so none exceeds [0, f_max] when the torque spread allows it
-    over = np.max(rotor, axis=-1) - f_max
-    under = -np.min(rotor, axis=-1)
-    centred = 0.5 * (f_max - np.max(rotor, axis=-1) - np.min(rotor, axis=-1))
-    shift = np.where(over > 0.0, -np.minimum(over, -under), np.minimum(under, -over))
-    shift = np.where((over <= 0.0) & (under <= 0.0), 0.0, shift)
-    # spread wider than the range: centre it, both ends get clipped
-    shift = np.where((over > 0.0) & (under > 0.0), centred, shift)
-    rotor = rotor + shift[..., None]
-    return np.clip(rotor / f_max, 0.0, 1.0)
+    from learn_hil.native import kernels, ptr
+
+    lead = np.broadcast_shapes(np.shape(collective_n), np.shape(torque_nm)[:-1])
+    collective, torque = _flat(collective_n, lead, ()), _flat(torque_nm, lead, (3,))
+    out = np.empty(lead + (4,))
+    kernels().attMix(len(collective), ptr(collective), ptr(torque), ptr(_packed(params, AttitudeGains())), ptr(out))
+    return out
 
 
 def acceleration_to_thrusts(
@@ -162,8 +163,6 @@ def acceleration_to_thrusts(
     params: QuadParams = CF21,
     gains: AttitudeGains | None = None,
 ) -> np.ndarray:
-    """Desired world acceleration (..., 3) + yaw (...) -> (..., 4) normalised rotor thrusts."""
-    collective, torque = geometric_wrench(
-        acc_des_mps2, yaw_des_rad, rot, omega_radps, omega_des_radps, vel_mps=vel_mps, params=params, gains=gains
-    )
-    return wrench_to_normalized(collective, torque, params=params)
+    """Desired world acceleration (..., 3) + yaw (...) -> (..., 4) normalised rotor thrusts (`attThrusts`:
+    `geometric_wrench` then `wrench_to_normalized` in one call)."""
+    return _wrench(acc_des_mps2, yaw_des_rad, rot, omega_radps, omega_des_radps, vel_mps, params, gains, True)[2]

@@ -18,6 +18,12 @@ and its neighbor the rest, so each drone solves its own 3-variable QP.
   budget), horizontal distance, D = D_s / 2 + r_k; those whose surface is within range.
 - Walls, floor, ceiling: half-spaces with the same h (no curvature term), D = D_s / 2.
 
+The rows, the nearest obstacles and the ToF view are computed per drone in C (`learn_hil/native/sbc.c`), each
+operation numpy's in the same order and libm's pow, asin and atan2, so they are bit for bit what the vectorised numpy
+code gave without AVX-512, on every x86-64 CPU (tests/test_control_kernels.py holds that code; numpy's AVX-512
+builds of those three functions round otherwise, so the numpy expert's labels, and the policies trained on them,
+depended on the CPU). The obstacles' sort is numpy's argsort.
+
 QP: minimise |a - a_des|^2 s.t. those rows and the box |a_k| <= alpha_max, solved exactly by a
 dual active-set method in C (`active_set.py`, the default) or by OSQP (`qp.py`, the reference).
 When a drone's QP is infeasible (in practice: a neighbor row against an obstacle row with nearly
@@ -35,6 +41,7 @@ right-hand bias before the QP (see `SBCConfig.deadlock_*`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -108,48 +115,59 @@ class SBCConfig:
         return self.neighbor_k + self.max_obstacles + N_WALL_ROWS
 
 
-def barrier_rows(
-    normal: np.ndarray,
-    dist_m: np.ndarray,
-    safe_dist_m: np.ndarray | float,
-    alpha_sum: np.ndarray | float,
-    share: np.ndarray | float,
-    dv_mps: np.ndarray,
-    curvature_per_m: np.ndarray | float,
-    config: SBCConfig,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One barrier per (...): returns (G (..., 3), b (...), h (...)) with the row G a_i <= b.
-
-    normal (..., 3) unit vector from the other agent (or surface) to drone i; dist_m (...);
-    dv_mps (..., 3) = v_i - v_other (in the plane of the distance for cylinders);
-    curvature_per_m = 1 / dist for agents, 0 for planes.
-    """
-    s = np.einsum("...i,...i->...", normal, dv_mps)
-    gap = dist_m - safe_dist_m
-    h = np.sqrt(2.0 * alpha_sum * np.maximum(gap, 0.0)) + s
-    root = np.sqrt(2.0 * alpha_sum * np.maximum(gap, config.min_gap_m))
-    c = alpha_sum * s / root + curvature_per_m * (np.einsum("...i,...i->...", dv_mps, dv_mps) - s * s)
-    k = config.class_k_power
-    class_k = config.class_k_gain * np.sign(h) * np.abs(h) ** k
-    return -normal, share * (c + class_k), h
+@functools.lru_cache(maxsize=64)
+def _kernel_config(config: SBCConfig) -> np.ndarray:
+    """The constants of `sbcRows` (learn_hil/native/sbc.c, CFG_*), in its order."""
+    return np.array([config.alpha_max_mps2, config.safety_distance_m, config.obstacle_distance_m,
+                     config.wall_distance_m, config.sensing_range_m, config.class_k_gain, float(config.class_k_power),
+                     config.min_gap_m])
 
 
-def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    norm = np.linalg.norm(v, axis=-1)
-    return v / np.maximum(norm, 1e-9)[..., None], norm
+def _rows(pos_m, vel_mps, nbr, obstacles, room_size_m, config: SBCConfig):
+    """The rows (G, b, h, active) of B problems from the kernel `sbcRows` (learn_hil/native/sbc.c): nbr = (pos
+    (B, K, 3), vel, mask (B, K)) or None, obstacles = (xy (B, M, 2), radius (B, M), mask (B, M)) or None,
+    room_size_m (3,) or (B, 3) or None (no walls)."""
+    from learn_hil.native import contiguous, kernels, ptr
+
+    pos = contiguous(np.asarray(pos_m, dtype=float).reshape(-1, 3))
+    n_prob = len(pos)
+    if nbr is None:
+        nbr = (np.zeros((n_prob, 0, 3)), np.zeros((n_prob, 0, 3)), np.zeros((n_prob, 0), bool))
+    if obstacles is None:
+        obstacles = (np.zeros((n_prob, 0, 2)), np.zeros((n_prob, 0)), np.zeros((n_prob, 0), bool))
+    k, mo = np.shape(nbr[2])[-1], np.shape(obstacles[2])[-1]
+    vel = _as(vel_mps, (n_prob, 3))
+    nbr_pos, nbr_vel, nbr_mask = _as(nbr[0], (n_prob, k, 3)), _as(nbr[1], (n_prob, k, 3)), _as(nbr[2], (n_prob, k), bool)
+    obs_xy, obs_r = _as(obstacles[0], (n_prob, mo, 2)), _as(obstacles[1], (n_prob, mo))
+    obs_mask = _as(obstacles[2], (n_prob, mo), bool)
+    walls = room_size_m is not None
+    room = _as(room_size_m if walls else 0.0, (n_prob, 3))
+    m = k + mo + (N_WALL_ROWS if walls else 0)
+    g, b, h = np.empty((n_prob, m, 3)), np.empty((n_prob, m)), np.empty((n_prob, m))
+    active = np.empty((n_prob, m), dtype=np.uint8)
+    kernels().sbcRows(n_prob, k, mo, int(walls), ptr(pos), ptr(vel), ptr(nbr_pos), ptr(nbr_vel), ptr(nbr_mask),
+                      ptr(obs_xy), ptr(obs_r), ptr(obs_mask), ptr(room), ptr(_kernel_config(config)), ptr(g), ptr(b),
+                      ptr(h), ptr(active))
+    return g, b, h, active.view(bool)
+
+
+def _as(a, shape: tuple[int, ...], dtype=float) -> np.ndarray:
+    """`a` as a C-contiguous array of `shape` and `dtype` (broadcast and copied only where it is not one)."""
+    from learn_hil.native import contiguous
+
+    a = np.asarray(a, dtype=dtype)
+    return contiguous(a if a.shape == shape else np.broadcast_to(a, shape), dtype)
 
 
 def neighbor_rows(
     pos_m: np.ndarray, vel_mps: np.ndarray, nbr_pos_m: np.ndarray, nbr_vel_mps: np.ndarray,
     nbr_mask: np.ndarray, config: SBCConfig,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """pos, vel (B, 3); nbr_* (B, K, 3), nbr_mask (B, K) -> G (B, K, 3), b, h, active (B, K)."""
-    normal, dist = _unit(pos_m[:, None, :] - nbr_pos_m)
-    dv = vel_mps[:, None, :] - nbr_vel_mps
-    alpha = config.alpha_max_mps2
-    g, b, h = barrier_rows(normal, dist, config.safety_distance_m, 2 * alpha, 0.5, dv, 1.0 / np.maximum(dist, 1e-9), config)
-    active = nbr_mask & (dist <= config.sensing_range_m)
-    return g, b, h, active
+    """pos, vel (B, 3); nbr_* (B, K, 3), nbr_mask (B, K) -> G (B, K, 3), b, h, active (B, K).
+
+    Each row: n = (p_i - p_j) / d, D = D_s, A = 2 alpha_max, drone i's share 1/2, curvature 1 / d;
+    active when the neighbor is real and within `sensing_range_m`."""
+    return _rows(pos_m, vel_mps, (nbr_pos_m, nbr_vel_mps, nbr_mask), None, None, config)
 
 
 def obstacle_rows(
@@ -158,16 +176,9 @@ def obstacle_rows(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """pos, vel (B, 3); obs_xy (B, M, 2), obs_radius (B, M), obs_mask (B, M) -> (B, M, ...) rows.
 
-    Floor-to-ceiling cylinders: horizontal distance, obstacle at rest, alpha_j = 0."""
-    delta = np.zeros(obs_xy_m.shape[:-1] + (3,))
-    delta[..., :2] = pos_m[:, None, :2] - obs_xy_m
-    normal, dist = _unit(delta)
-    dv = np.zeros_like(delta)
-    dv[..., :2] = vel_mps[:, None, :2]
-    safe = config.obstacle_distance_m + obs_radius_m
-    g, b, h = barrier_rows(normal, dist, safe, config.alpha_max_mps2, 1.0, dv, 1.0 / np.maximum(dist, 1e-9), config)
-    active = obs_mask & (dist - obs_radius_m <= config.sensing_range_m)
-    return g, b, h, active
+    Floor-to-ceiling cylinders: horizontal distance and velocity, obstacle at rest, alpha_j = 0 (share 1,
+    A = alpha_max), D = obstacle distance + r; active when masked in and the surface is within range."""
+    return _rows(pos_m, vel_mps, None, (obs_xy_m, obs_radius_m, obs_mask), None, config)
 
 
 def wall_rows(
@@ -175,21 +186,9 @@ def wall_rows(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """pos, vel (B, 3); room_size_m (3,) or (B, 3), room centred in x, y, floor at z = 0.
 
-    -> rows (B, 6, ...) for the walls at -x, +x, -y, +y, the floor and the ceiling."""
-    room = np.broadcast_to(np.asarray(room_size_m, dtype=float), pos_m.shape)
-    lo = np.stack([-room[:, 0] / 2, -room[:, 1] / 2, np.zeros(len(room))], axis=-1)
-    hi = np.stack([room[:, 0] / 2, room[:, 1] / 2, room[:, 2]], axis=-1)
-    eye = np.eye(3)
-    normal = np.concatenate([eye, -eye], axis=0)[[0, 3, 1, 4, 2, 5]]  # into the room
-    dist = np.stack(
-        [pos_m[:, 0] - lo[:, 0], hi[:, 0] - pos_m[:, 0], pos_m[:, 1] - lo[:, 1],
-         hi[:, 1] - pos_m[:, 1], pos_m[:, 2] - lo[:, 2], hi[:, 2] - pos_m[:, 2]],
-        axis=-1,
-    )
-    normal = np.broadcast_to(normal, dist.shape + (3,))
-    dv = np.broadcast_to(vel_mps[:, None, :], normal.shape)
-    g, b, h = barrier_rows(normal, dist, config.wall_distance_m, config.alpha_max_mps2, 1.0, dv, 0.0, config)
-    return g, b, h, np.ones(dist.shape, dtype=bool)
+    -> rows (B, 6, ...) for the walls at -x, +x, -y, +y, the floor and the ceiling (normals into the room,
+    D = wall distance, share 1, no curvature), always active."""
+    return _rows(pos_m, vel_mps, None, None, room_size_m, config)
 
 
 def nearest_neighbors(
@@ -240,24 +239,29 @@ def nearest_obstacles(
     config: SBCConfig,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """pos (W, N, 3); obstacles of each world obs_xy (W, M, 2), radius (W, M), mask (W, M) ->
-    the `max_obstacles` nearest (by surface distance) per drone: xy (W, N, Mo, 2), r, mask."""
-    w_count, n_drones = pos_m.shape[:2]
+    the `max_obstacles` nearest (by surface distance, in numpy's argsort order) per drone: xy (W, N, Mo, 2), r,
+    mask (the surface within `sensing_range_m`); slots past the world's obstacles hold xy 1e3, r 0, mask False.
+    The kernels `sbcObstacleSurface` and `sbcGatherObstacles` (learn_hil/native/sbc.c) around numpy's argsort."""
+    from learn_hil.native import contiguous, kernels, ptr
+
     mo = config.max_obstacles
-    out_xy = np.full((w_count, n_drones, mo, 2), 1e3)
-    out_r = np.zeros((w_count, n_drones, mo))
-    out_mask = np.zeros((w_count, n_drones, mo), dtype=bool)
-    m = obs_xy_m.shape[1] if obs_xy_m.ndim == 3 else 0
-    if m == 0:
-        return out_xy, out_r, out_mask
-    surface = np.linalg.norm(pos_m[:, :, None, :2] - obs_xy_m[:, None, :, :], axis=-1) - obs_radius_m[:, None, :]
-    surface = np.where(obs_mask[:, None, :], surface, np.inf)
+    pos = contiguous(np.asarray(pos_m, dtype=float))
+    w_count, n_drones = pos.shape[:2]
+    m = obs_xy_m.shape[1] if np.ndim(obs_xy_m) == 3 else 0
+    xy = contiguous(np.asarray(obs_xy_m, dtype=float).reshape(w_count, m, 2))
+    radius = contiguous(np.asarray(obs_radius_m, dtype=float).reshape(w_count, m))
+    mask = contiguous(np.asarray(obs_mask, dtype=bool).reshape(w_count, m), np.uint8)
+    lib = kernels()
+    surface = np.empty((w_count, n_drones, m))
+    lib.sbcObstacleSurface(w_count, n_drones, m, ptr(pos), ptr(xy), ptr(radius), ptr(mask), ptr(surface))
     take = min(mo, m)
-    idx = np.argsort(surface, axis=-1)[..., :take]
-    w = np.arange(w_count)[:, None, None]
-    out_xy[..., :take, :] = obs_xy_m[w, idx]
-    out_r[..., :take] = obs_radius_m[w, idx]
-    out_mask[..., :take] = np.take_along_axis(surface, idx, axis=-1) <= config.sensing_range_m
-    return out_xy, out_r, out_mask
+    idx = contiguous(np.argsort(surface, axis=-1)[..., :take], np.int64)  # numpy's order (ties included)
+    out_xy = np.empty((w_count, n_drones, mo, 2))
+    out_r = np.empty((w_count, n_drones, mo))
+    out_mask = np.empty((w_count, n_drones, mo), dtype=np.uint8)
+    lib.sbcGatherObstacles(w_count, n_drones, m, mo, take, ptr(idx), ptr(xy), ptr(radius), ptr(surface),
+                           float(config.sensing_range_m), ptr(out_xy), ptr(out_r), ptr(out_mask))
+    return out_xy, out_r, out_mask.view(bool)
 
 
 def in_tof_view(pos_m: np.ndarray, yaw_rad: np.ndarray, obs_xy_m: np.ndarray, obs_radius_m: np.ndarray,
@@ -265,17 +269,30 @@ def in_tof_view(pos_m: np.ndarray, yaw_rad: np.ndarray, obs_xy_m: np.ndarray, ob
     """(W, N, Mo) mask of the obstacles (as from `nearest_obstacles`) that a ToF sector sees now:
     the cylinder's angular extent (bearing +- asin(r / d) from the drone's centre) overlaps a
     sensor's field of view (body yaw + TOF_SENSOR_YAW_RAD +- TOF_FOV_RAD / 2) and its surface is
-    within TOF_MAX_RANGE_M. Occlusion is ignored; a drone inside a cylinder sees it."""
+    within TOF_MAX_RANGE_M. Occlusion is ignored; a drone inside a cylinder sees it. The kernel `sbcTofView`."""
+    from learn_hil.native import contiguous, kernels, ptr
     from learn_hil.onboard import layout
 
-    d = obs_xy_m - pos_m[:, :, None, :2]
-    dist = np.sqrt(np.einsum("wnmi,wnmi->wnm", d, d))
-    half = np.arcsin(np.minimum(1.0, obs_radius_m / np.maximum(dist, 1e-9)))
-    rel = np.arctan2(d[..., 1], d[..., 0]) - yaw_rad[:, :, None]
-    off = rel[..., None] - layout.TOF_SENSOR_YAW_RAD  # (W, N, Mo, 4)
-    off = np.abs((off + np.pi) % (2 * np.pi) - np.pi)
-    seen = (off <= layout.TOF_FOV_RAD / 2 + half[..., None]).any(axis=-1)
-    return obs_mask & seen & (dist - obs_radius_m <= layout.TOF_MAX_RANGE_M)
+    mask = np.asarray(obs_mask, dtype=bool)
+    mo = mask.shape[-1]
+    n_prob = mask.size // max(mo, 1)
+    mask_u8 = contiguous(mask, np.uint8)  # held in a name: a temporary's memory is freed before the call
+    pos = contiguous(np.asarray(pos_m, dtype=float).reshape(n_prob, 3))
+    yaw = contiguous(np.broadcast_to(np.asarray(yaw_rad, dtype=float), mask.shape[:-1]).reshape(n_prob))
+    xy = contiguous(np.asarray(obs_xy_m, dtype=float).reshape(n_prob, mo, 2))
+    radius = contiguous(np.asarray(obs_radius_m, dtype=float).reshape(n_prob, mo))
+    sensors = _tof_sensor_yaw()
+    seen = np.empty(mask.shape, dtype=np.uint8)
+    kernels().sbcTofView(n_prob, mo, ptr(pos), ptr(yaw), ptr(xy), ptr(radius), ptr(mask_u8), len(sensors),
+                         ptr(sensors), float(layout.TOF_FOV_RAD), float(layout.TOF_MAX_RANGE_M), ptr(seen))
+    return seen.view(bool)
+
+
+@functools.lru_cache(maxsize=1)
+def _tof_sensor_yaw() -> np.ndarray:
+    from learn_hil.onboard import layout
+
+    return np.ascontiguousarray(layout.TOF_SENSOR_YAW_RAD, dtype=float)
 
 
 def all_rows(
@@ -283,13 +300,10 @@ def all_rows(
     nbr_mask: np.ndarray, obs_xy_m: np.ndarray, obs_radius_m: np.ndarray, obs_mask: np.ndarray,
     room_size_m: np.ndarray, config: SBCConfig,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Flat problems (B leading): G (B, m, 3), b (B, m), h (B, m), active (B, m), m = config.n_rows."""
-    parts = [
-        neighbor_rows(pos_m, vel_mps, nbr_pos_m, nbr_vel_mps, nbr_mask, config),
-        obstacle_rows(pos_m, vel_mps, obs_xy_m, obs_radius_m, obs_mask, config),
-        wall_rows(pos_m, vel_mps, room_size_m, config),
-    ]
-    return tuple(np.concatenate([p[i] for p in parts], axis=1) for i in range(4))  # type: ignore[return-value]
+    """Flat problems (B leading): G (B, m, 3), b (B, m), h (B, m), active (B, m), m = config.n_rows: the neighbor,
+    obstacle and wall rows in that order (one `sbcRows` call)."""
+    return _rows(pos_m, vel_mps, (nbr_pos_m, nbr_vel_mps, nbr_mask), (obs_xy_m, obs_radius_m, obs_mask),
+                 room_size_m, config)
 
 
 class SafetyFilter:

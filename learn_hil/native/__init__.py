@@ -1,5 +1,5 @@
 """Host-compiled numeric kernels, one C file per idea (dynamics.c, tof.c, collisions.c,
-neighbors.c, radio.c, trajectory.c, active_set.c, actor_fit.c, adam.c; common.h): built once per machine,
+neighbors.c, radio.c, trajectory.c, active_set.c, sbc.c, attitude.c, actor_fit.c, adam.c, libm.c; common.h): built once per machine,
 loaded with ctypes.
 
 `kernels()` compiles the C files of `learn_hil/native/` with the host compiler into one library
@@ -62,6 +62,17 @@ _SIGNATURES = {
     "actorFitForward": (_I32, [_I32, _I32, _I32, _P, _P, _P, _P, _P]),
     "actorFitBackward": (_I32, [_I32, _I32, _I32, _P, _P, _P, _P, _P]),
     "adamStep": (_D, [_I32, _P, _P, _P, _P, _P, _D, _D, _D, _D, _D, _P, _D]),
+    "sbcRows": (None, [_I32, _I32, _I32, _I32] + [_P] * 14),
+    "sbcObstacleSurface": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P]),
+    "sbcGatherObstacles": (None, [_I32, _I32, _I32, _I32, _I32, _P, _P, _P, _P, _D, _P, _P, _P]),
+    "sbcTofView": (None, [_I32, _I32, _P, _P, _P, _P, _P, _I32, _P, _D, _D, _P]),
+    "attLimit": (None, [_I32, _P, _D, _D, _D]),
+    "attDesiredRotation": (None, [_I32, _P, _P, _P]),
+    "attWrench": (None, [_I32] + [_P] * 10),
+    "attThrusts": (None, [_I32] + [_P] * 10),
+    "attMix": (None, [_I32, _P, _P, _P, _P]),
+    "libmPow": (None, [_I64, _P, _P, _P]),
+    "libmAtan2": (None, [_I64, _P, _P, _P]),
     "nbrObservation": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _P, _D, _D, _P, _I32, _P, _P]),
 }
 _LIB: ctypes.CDLL | None = None
@@ -100,10 +111,26 @@ def kernels() -> ctypes.CDLL:
         return _LIB
 
 
+def _data_offset() -> int | None:
+    """Where a numpy array object holds its data pointer (numpy's C ABI: `PyArrayObject_fields.data` right after the
+    object header, what PyArray_DATA reads), checked on a probe array; None where it is not there."""
+    probe = np.zeros(3)
+    offset = object.__basicsize__
+    if ctypes.c_void_p.from_address(id(probe) + offset).value == probe.__array_interface__["data"][0]:
+        return offset
+    return None
+
+
+_DATA_OFFSET = _data_offset()
+
+
 def ptr(a: np.ndarray | None) -> int | None:
-    """Address of the data of a C-contiguous array (None -> NULL)."""
+    """Address of the data of a C-contiguous array (None -> NULL). Read from the array object's data field (about
+    0.13 us; `__array_interface__` builds a dict, about 0.8 us, a step's hundred calls 8 % of a rollout's time)."""
     if a is None:
         return None
+    if _DATA_OFFSET is not None and type(a) is np.ndarray:
+        return ctypes.c_void_p.from_address(id(a) + _DATA_OFFSET).value
     return a.__array_interface__["data"][0]
 
 

@@ -77,8 +77,9 @@ def neighbor_observation_into(obs: np.ndarray, count: np.ndarray, select: np.nda
     if count.shape != (b,) or count.dtype != np.int64 or not count.flags.c_contiguous:
         raise ValueError(f"count must be a C-contiguous int64 array of shape {(b,)}")
     ids = contiguous(np.asarray(nbr_id), np.int64)
-    _select(b, s, self_pos, self_vel, ptr(contiguous(nbr_pos)), ptr(contiguous(nbr_vel)),
-            ptr(contiguous(valid, np.bool_)), ids, select, ablate, ptr(obs), ptr(count))
+    # converted copies held in names until the call returns (a temporary's memory is freed once ptr() returns)
+    pos, vel, ok = contiguous(nbr_pos), contiguous(nbr_vel), contiguous(valid, np.bool_)
+    _select(b, s, self_pos, self_vel, ptr(pos), ptr(vel), ptr(ok), ids, select, ablate, ptr(obs), ptr(count))
 
 
 def _select(b: int, s: int, self_pos: np.ndarray, self_vel: np.ndarray, p_pos: int, p_vel: int, p_valid: int,
@@ -86,10 +87,11 @@ def _select(b: int, s: int, self_pos: np.ndarray, self_vel: np.ndarray, p_pos: i
     """Rules 4-7 in one compiled loop (`learn_hil/native/neighbors.c: nbrObservation`): per row a
     scan of the S slots that keeps the K best by (|dp|^2, id), then the clipped features and the
     placeholders. ids: int64 (S,) or (B, S)."""
-    sel = None if select is None else ptr(contiguous(select, np.bool_))
+    sel_a = None if select is None else contiguous(select, np.bool_)
+    pos, vel = contiguous(self_pos), contiguous(self_vel)  # held until the call returns
     kernels().nbrObservation(
-        b, s, K, ptr(contiguous(self_pos)), ptr(contiguous(self_vel)), p_pos, p_vel, p_valid, ptr(ids),
-        int(ids.ndim == 2), sel, layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR,
+        b, s, K, ptr(pos), ptr(vel), p_pos, p_vel, p_valid, ptr(ids),
+        int(ids.ndim == 2), ptr(sel_a), layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR,
         int(bool(ablate or s == 0)), p_obs, p_count)
 
 

@@ -38,9 +38,17 @@ def _tensors(actor: LearnActor) -> list[torch.Tensor]:
 
 def _computes(actor, obs: torch.Tensor) -> bool:
     """A LearnActor (not a subclass) on the CPU in float32, obs (B, 62) float32 on the CPU."""
-    return (_KERNEL["on"] and type(actor) is LearnActor and obs.dim() == 2 and obs.shape[1] == layout.OBS_DIM
-            and obs.dtype == torch.float32 and obs.device.type == "cpu"
+    return _actor_computes(actor) and _obs_computes(obs)
+
+
+def _actor_computes(actor) -> bool:
+    return (_KERNEL["on"] and type(actor) is LearnActor
             and all(t.device.type == "cpu" and t.dtype == torch.float32 for t in _tensors(actor)))
+
+
+def _obs_computes(obs: torch.Tensor) -> bool:
+    return (obs.dim() == 2 and obs.shape[1] == layout.OBS_DIM and obs.dtype == torch.float32
+            and obs.device.type == "cpu")
 
 
 def applies(actor, obs: torch.Tensor) -> bool:
@@ -64,16 +72,27 @@ def forward_outputs(actor, obs: torch.Tensor, threads: int = 1) -> torch.Tensor:
     """obs (B, 62) -> the raw outputs (B, 4) of `actor`, no gradient: the kernel's forward on `threads` threads where
     it computes (a LearnActor on the CPU in float32), FORWARD_ROWS samples at a time, else the module under
     torch.no_grad."""
-    if not _computes(actor, obs):
-        with torch.no_grad():
-            return actor(obs)[0]
-    tensors = [t.detach().contiguous() for t in _tensors(actor)]
-    parts = []
-    for start in range(0, max(obs.shape[0], 1), FORWARD_ROWS):
-        raw, cache = _forward(obs[start:start + FORWARD_ROWS], actor.hidden, threads, tensors)
-        _give(cache)  # (no backward to keep it for)
-        parts.append(raw)
-    return parts[0] if len(parts) == 1 else torch.cat(parts)
+    return FrozenForward(actor, threads)(obs)
+
+
+class FrozenForward:
+    """`forward_outputs` of an actor whose weights do not change while this is used (a rollout's student, called
+    every control step): the parameters are checked and gathered once."""
+
+    def __init__(self, actor, threads: int = 1) -> None:
+        self.actor, self.threads = actor, threads
+        self.tensors = [t.detach().contiguous() for t in _tensors(actor)] if _actor_computes(actor) else None
+
+    def __call__(self, obs: torch.Tensor) -> torch.Tensor:
+        if self.tensors is None or not _KERNEL["on"] or not _obs_computes(obs):
+            with torch.no_grad():
+                return self.actor(obs)[0]
+        parts = []
+        for start in range(0, max(obs.shape[0], 1), FORWARD_ROWS):
+            raw, cache = _forward(obs[start:start + FORWARD_ROWS], self.actor.hidden, self.threads, self.tensors)
+            _give(cache)  # (no backward to keep it for)
+            parts.append(raw)
+        return parts[0] if len(parts) == 1 else torch.cat(parts)
 
 
 _POOL: dict[int, list[torch.Tensor]] = {}  # spare caches by size: a fresh 7 MB a step costs its page faults

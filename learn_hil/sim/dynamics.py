@@ -18,6 +18,7 @@ One step of `integrate` (semi-implicit Euler, dt ~ 0.005 s):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -124,7 +125,7 @@ class Dynamics:
         self.inertia = np.array(params.inertia_kgm2)
         self.inv_inertia = 1.0 / self.inertia
         self.motor_gain = self.dt_s / params.motor_tau_s
-        self.noise_a = float(np.exp(-self.dt_s / params.thrust_noise_tau_s))
+        self.noise_a = math.exp(-self.dt_s / params.thrust_noise_tau_s)
         self.noise_b = float(np.sqrt(1.0 - self.noise_a**2) * params.thrust_noise_ratio)
         self.f_max = params.max_rotor_thrust_n
         self.drag_per_mass = params.drag_coeff_kgps / params.mass_kg
@@ -151,12 +152,13 @@ class Dynamics:
             k = np.arange(1, n_steps + 1)
             d = 1.0 - self.drag_per_mass * self.dt_s  # velocity decay per step
             # v_K = d^K v_0 + sum_k d^(K-k) a_k;  p_K = p_0 + dt sum_k v_k (semi-implicit Euler)
-            cv = d ** (n_steps - k)  # weight of sub-step k's acceleration in v_K
-            cp = np.array([self.dt_s * sum(d ** (j - kk) for j in range(kk, n_steps + 1)) for kk in k])
+            # (powers of Python floats: libm's pow, where numpy's AVX-512 build rounds otherwise)
+            cv = np.array([d ** int(n_steps - kk) for kk in k])  # weight of sub-step k's acceleration in v_K
+            cp = np.array([self.dt_s * sum(d ** int(j - kk) for j in range(kk, n_steps + 1)) for kk in k])
             c = np.concatenate([
                 [1.0 - self.motor_gain, self.f_max], self._mix_dt.reshape(16),
                 [self._gyro_dt[5, 0], self._gyro_dt[6, 1], self._gyro_dt[1, 2], self.rate_clip, 0.5 * self.dt_s,
-                 self.dt_s * float(np.sum(d ** k)), d ** n_steps, -self.gravity_dt * float(np.sum(cp)),
+                 self.dt_s * float(np.sum([d ** int(kk) for kk in k])), d ** n_steps, -self.gravity_dt * float(np.sum(cp)),
                  -self.gravity_dt * float(np.sum(cv)), float(self.reortho_every)], cp, cv])
             c = (c, ptr(c))
             self._cache[n_steps] = c

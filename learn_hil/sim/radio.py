@@ -99,8 +99,9 @@ class Radio:
                 got = np.zeros(self.w * self.n, dtype=np.bool_)
                 draws = self.rng.random((self.w, self.n, self.n)) if loss > 0 else None
                 p_pos, p_vel, p_heard, p_valid = self.table.pointers()
+                pos_c, vel_c = contiguous(pos), contiguous(vel)  # held in names until the call returns
                 self.delivered_total += k.radioDeliver(
-                    self.w, self.n, ptr(sent), loss, ptr(draws), ptr(contiguous(pos)), ptr(contiguous(vel)), now_s,
+                    self.w, self.n, ptr(sent), loss, ptr(draws), ptr(pos_c), ptr(vel_c), now_s,
                     p_pos, p_vel, p_heard, p_valid, ptr(got))
             changed = got if changed is None else changed | got
             self._oldest_heard_s = min(self._oldest_heard_s, now_s)

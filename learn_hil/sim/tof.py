@@ -48,10 +48,11 @@ def cast_rays_in_worlds(origin_xy: np.ndarray, body_yaw_rad: np.ndarray, world: 
     """
     b = len(origin_xy)
     out = np.empty((b, RAY_YAW_BODY_RAD.shape[0]))
-    xy = contiguous(obstacle_xy)
-    kernels().simCastRays(b, xy.shape[1], ptr(contiguous(origin_xy)), ptr(contiguous(body_yaw_rad)),
-                          ptr(contiguous(world, np.int64)), ptr(xy), ptr(contiguous(obstacle_r2)),
-                          ptr(contiguous(half_room_xy)), ptr(RAY_COS_SIN), len(RAY_COS_SIN), float(max_range_m), ptr(out))
+    # converted copies held in names until the call returns (a temporary's memory is freed once ptr() returns)
+    xy, origin, yaw = contiguous(obstacle_xy), contiguous(origin_xy), contiguous(body_yaw_rad)
+    world_i, r2, half = contiguous(world, np.int64), contiguous(obstacle_r2), contiguous(half_room_xy)
+    kernels().simCastRays(b, xy.shape[1], ptr(origin), ptr(yaw), ptr(world_i), ptr(xy), ptr(r2), ptr(half),
+                          ptr(RAY_COS_SIN), len(RAY_COS_SIN), float(max_range_m), ptr(out))
     return out
 
 

@@ -136,18 +136,20 @@ class FastStudent:
         import torch
 
         self.torch = torch
+        from learn_hil.policy.fit_kernel import FrozenForward
+
         self.actor = actor.to(device).eval()
         self.device = device
+        self.forward = FrozenForward(self.actor)
         self.last_observation: np.ndarray | None = None
 
     def act(self, sim) -> np.ndarray:
         from learn_hil.onboard.observation import build_observation
-        from learn_hil.policy.fit_kernel import forward_outputs
 
         o = sim.observe()
         obs = build_observation(o["estimate"], o["goal"], o["neighbor_obs"], o["tof_m"])
         self.last_observation = obs
-        raw = forward_outputs(self.actor, self.torch.from_numpy(obs.reshape(-1, layout.OBS_DIM)).to(self.device))
+        raw = self.forward(self.torch.from_numpy(obs.reshape(-1, layout.OBS_DIM)).to(self.device))
         u = 0.5 * (np.clip(raw.cpu().numpy(), -1.0, 1.0) + 1.0)
         return u.reshape(obs.shape[:-1] + (4,))
 

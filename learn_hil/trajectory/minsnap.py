@@ -23,6 +23,7 @@ from math import factorial
 import numpy as np
 
 from learn_hil.errors import TrajectoryError
+from learn_hil.native.libm import power
 from learn_hil.trajectory.piecewise import N_COEFFS, PiecewisePolynomial
 
 N_DERIVS = 4  # derivatives 0..3 stored per waypoint
@@ -57,8 +58,8 @@ _J = np.arange(N_COEFFS)
 def snap_cost(coeffs: np.ndarray, durations_s: np.ndarray) -> np.ndarray:
     """Integral of squared snap per axis: coeffs (n_pieces, n_axes, 8), durations (n_pieces,) -> (n_axes,)."""
     t = np.asarray(durations_s, dtype=float)
-    a = coeffs * (t[:, None, None] ** _J)  # normalised coefficients
-    per_piece = np.einsum("pai,ij,paj->pa", a, SNAP_Q, a) / t[:, None] ** 7
+    a = coeffs * power(t[:, None, None], _J)  # normalised coefficients
+    per_piece = np.einsum("pai,ij,paj->pa", a, SNAP_Q, a) / power(t[:, None], 7)
     return per_piece.sum(axis=0)
 
 
@@ -137,13 +138,13 @@ def solve_min_snap(values: np.ndarray, durations_s: np.ndarray, start_derivs: np
     knot_scale[1:-1] = 0.5 * (t[:-1] + t[1:])
     # Unknowns e[i, k] = d^k p(t_i) * s_i^k. Piece i sees Hermite data b = G e with
     # G = diag((T_i / s_i)^k, (T_i / s_{i+1})^k), and costs T_i^-7 b^T H b.
-    g = np.concatenate([(t / knot_scale[:-1])[:, None] ** _K, (t / knot_scale[1:])[:, None] ** _K], axis=1)
-    blocks = (t ** -7.0)[:, None, None] * g[:, :, None] * HERMITE_SNAP * g[:, None, :]  # (n, 8, 8)
+    g = np.concatenate([power((t / knot_scale[:-1])[:, None], _K), power((t / knot_scale[1:])[:, None], _K)], axis=1)
+    blocks = power(t, -7.0)[:, None, None] * g[:, :, None] * HERMITE_SNAP * g[:, None, :]  # (n, 8, 8)
 
     e = np.zeros((n + 1, N_DERIVS, n_axes))
     e[:, 0] = vals
-    e[0, 1:] = start * knot_scale[0] ** _K[1:, None]
-    e[-1, 1:] = end * knot_scale[-1] ** _K[1:, None]
+    e[0, 1:] = start * power(knot_scale[0], _K[1:, None])
+    e[-1, 1:] = end * power(knot_scale[-1], _K[1:, None])
     if n > 1:
         # Assemble the block-tridiagonal Hessian over all waypoint derivatives, (n+1, 4, n+1, 4).
         hess = np.zeros((n + 1, N_DERIVS, n + 1, N_DERIVS))
@@ -168,7 +169,7 @@ def solve_min_snap(values: np.ndarray, durations_s: np.ndarray, start_derivs: np
     # Back to Hermite data per piece, then to coefficients in local time.
     b = np.concatenate([e[:-1], e[1:]], axis=1) * g[:, :, None]  # (n, 8, n_axes)
     a = np.einsum("ij,pja->pai", HERMITE_INV, b)  # normalised coefficients, (n, n_axes, 8)
-    return a / t[:, None, None] ** _J
+    return a / power(t[:, None, None], _J)
 
 
 def plan_min_snap(waypoints: np.ndarray, durations_s: np.ndarray | None = None, *, speed_mps: float = 0.5,

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from learn_hil.native.libm import power
 from learn_hil.trajectory.minsnap import solve_min_snap
 from learn_hil.trajectory.piecewise import N_COEFFS, PiecewisePolynomial
 
@@ -64,7 +65,7 @@ def reversed_trajectory(traj: PiecewisePolynomial) -> PiecewisePolynomial:
     d = traj.durations_s[::-1]
     # m[p, k, m] = C(k, m) (-1)^m d_p^(k - m)
     expo = np.maximum(_POW[:, None] - _POW[None, :], 0)
-    m = _BINOM_SIGN[None] * d[:, None, None] ** expo[None]
+    m = _BINOM_SIGN[None] * power(d[:, None, None], expo[None])
     return PiecewisePolynomial(np.einsum("pak,pkm->pam", c, m), d.copy())
 
 

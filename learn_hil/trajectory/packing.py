@@ -26,6 +26,7 @@ from math import comb, pi
 import numpy as np
 
 from learn_hil.errors import TrajectoryError
+from learn_hil.native.libm import power
 from learn_hil.trajectory.piecewise import N_COEFFS, PiecewisePolynomial
 
 TRAJECTORY_MEMORY_BYTES = 4096
@@ -83,7 +84,7 @@ def pack_compressed(traj: PiecewisePolynomial) -> bytes:
     ends_ms = np.rint(np.cumsum(traj.durations_s) * 1000.0).astype(np.int64)
     durations_ms = np.diff(np.concatenate([[0], ends_ms]))
     # Control points in quantised units: cp = P2B7 @ (c_j T^j) * scale, per piece and axis.
-    powers = traj.durations_s[:, None] ** np.arange(N_COEFFS)
+    powers = power(traj.durations_s[:, None], np.arange(N_COEFFS))
     control = np.einsum("ij,paj->pai", _P2B7, traj.coeffs * powers[:, None, :]) * _AXIS_SCALE[None, :, None]
     for p in range(traj.n_pieces):
         ms = int(durations_ms[p])
@@ -132,7 +133,7 @@ def unpack_compressed(data: bytes, n_pieces: int) -> PiecewisePolynomial:
             points = [prev[axis], *struct.unpack_from(f"<{degree}h", data, offset)]
             offset += 2 * degree
             normalised = _B2P[degree] @ np.array(points, dtype=float)
-            coeffs[p, axis, : degree + 1] = normalised / duration ** np.arange(degree + 1) / _AXIS_SCALE[axis]
+            coeffs[p, axis, : degree + 1] = normalised / power(duration, np.arange(degree + 1)) / _AXIS_SCALE[axis]
             prev[axis] = points[-1]
     return PiecewisePolynomial(coeffs, durations)
 

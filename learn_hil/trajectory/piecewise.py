@@ -13,6 +13,7 @@ import numpy as np
 
 from learn_hil.errors import TrajectoryError
 from learn_hil.native import kernels, ptr
+from learn_hil.native.libm import power
 from learn_hil.trajectory.flat import GRAVITY_MPS2, flat_outputs, goal_from_derivatives
 
 N_COEFFS = 8
@@ -91,7 +92,7 @@ class PiecewisePolynomial:
         """Derivatives 0..max_derivative at t_s (scalar or (n,)) -> (..., max_derivative + 1, 4)."""
         t = np.asarray(t_s, dtype=float)
         idx, local = self._locate(t)
-        powers = local[..., None] ** np.arange(N_COEFFS)  # (..., 8)
+        powers = power(local[..., None], np.arange(N_COEFFS))  # (..., 8)
         dc = self._derivs()[idx, : max_derivative + 1]  # (..., d, 4, 8)
         return np.einsum("...dak,...k->...da", dc, powers)
 
@@ -101,7 +102,7 @@ class PiecewisePolynomial:
             raise TrajectoryError(f"derivative must be in 0..{MAX_DERIVATIVE}, got {derivative}")
         t = np.asarray(t_s, dtype=float)
         idx, local = self._locate(t)
-        powers = local[..., None] ** np.arange(N_COEFFS)
+        powers = power(local[..., None], np.arange(N_COEFFS))
         dc = self._derivs()[idx, derivative]  # (..., 4, 8)
         return np.einsum("...ak,...k->...a", dc, powers)
 
@@ -129,7 +130,7 @@ class PiecewisePolynomial:
 
     def time_scaled(self, factor: float) -> PiecewisePolynomial:
         """The same path flown `factor` times slower (durations x factor)."""
-        scale = float(factor) ** -np.arange(N_COEFFS)
+        scale = power(float(factor), -np.arange(N_COEFFS))
         return PiecewisePolynomial(self.coeffs * scale, self.durations_s * factor)
 
     def snap_cost(self) -> np.ndarray:
