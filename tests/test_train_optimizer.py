@@ -111,6 +111,18 @@ print(hashlib.sha1(probe.numpy().tobytes()).hexdigest(), [r["samples_new"] for r
 """
 
 
+def _run_words(script: str, args: list[str], variable: str, value: str | None) -> list[str]:
+    """The words `script` prints in a fresh interpreter on one thread, with the environment variable `variable` set
+    to `value` (None: unset)."""
+    env = {k: v for k, v in os.environ.items() if k != variable}
+    env["OMP_NUM_THREADS"] = "1"
+    if value is not None:
+        env[variable] = value
+    out = subprocess.run([sys.executable, "-c", script, *args], env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    return out.stdout.split()
+
+
 @pytest.mark.parametrize("warm", [False, True], ids=["from-scratch", "warm-start"])
 def test_a_short_training_run_gives_the_same_weights_whichever_cpu_kernels_torch_runs(tmp_path, warm):
     """Torch picks its CPU kernels (ATEN_CPU_CAPABILITY) by the machine's vector width, and they round differently;
@@ -120,16 +132,8 @@ def test_a_short_training_run_gives_the_same_weights_whichever_cpu_kernels_torch
     from learn_hil.policy.checkpoint import default_checkpoint_path
 
     init = str(default_checkpoint_path()) if warm else ""
-    runs = {}
-    for name in ("baseline", "best"):
-        env = {k: v for k, v in os.environ.items() if k != "ATEN_CPU_CAPABILITY"}
-        env["OMP_NUM_THREADS"] = "1"
-        if name == "baseline":
-            env["ATEN_CPU_CAPABILITY"] = "default"
-        out = subprocess.run([sys.executable, "-c", _SHORT_RUN, str(tmp_path / name), init], env=env,
-                             capture_output=True, text=True, timeout=600)
-        assert out.returncode == 0, out.stderr[-2000:]
-        runs[name] = out.stdout.split()
+    runs = {name: _run_words(_SHORT_RUN, [str(tmp_path / name), init], "ATEN_CPU_CAPABILITY", value)
+            for name, value in (("baseline", "default"), ("best", None))}
     if runs["baseline"][0] == runs["best"][0]:
         pytest.skip("torch's baseline kernels round as this CPU's do")
     assert runs["baseline"][1:] == runs["best"][1:]
@@ -172,15 +176,7 @@ def test_the_experts_flight_is_the_same_with_or_without_numpys_avx512_functions(
 
     if not __cpu_features__.get("AVX512_SKX"):
         pytest.skip("no AVX-512 here: numpy runs its libm paths already")
-    runs = {}
-    for name in ("avx2", "avx512"):
-        env = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
-        env["OMP_NUM_THREADS"] = "1"
-        if name == "avx2":
-            env["NPY_DISABLE_CPU_FEATURES"] = "AVX512_ICL AVX512_SPR X86_V4"
-        out = subprocess.run([sys.executable, "-c", _EXPERT_FLIGHT, "150"], env=env, capture_output=True, text=True,
-                             timeout=600)
-        assert out.returncode == 0, out.stderr[-2000:]
-        runs[name] = out.stdout.split()
+    runs = {name: _run_words(_EXPERT_FLIGHT, ["150"], "NPY_DISABLE_CPU_FEATURES", value)
+            for name, value in (("avx2", "AVX512_ICL AVX512_SPR X86_V4"), ("avx512", None))}
     assert runs["avx2"][0] != runs["avx512"][0], "numpy's AVX-512 functions were not switched off"
     assert runs["avx2"][1:] == runs["avx512"][1:]
