@@ -65,12 +65,9 @@ def _packed(params: QuadParams, gains: AttitudeGains) -> np.ndarray:
 
 def _flat(a, lead: tuple[int, ...], tail: tuple[int, ...]) -> np.ndarray:
     """`a` broadcast to lead + tail as a C-contiguous float64 (n, *tail) array (itself, reshaped, where it is one)."""
-    from learn_hil.native import contiguous
+    from learn_hil.native import broadcast_contiguous
 
-    a = np.asarray(a, dtype=float)
-    if a.shape != lead + tail:
-        a = np.broadcast_to(a, lead + tail)
-    return contiguous(a).reshape((-1,) + tail)
+    return broadcast_contiguous(a, lead + tail).reshape((-1,) + tail)
 
 
 def limit_acceleration(acc_mps2: np.ndarray, gains: AttitudeGains, g: float) -> np.ndarray:

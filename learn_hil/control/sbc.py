@@ -127,6 +127,7 @@ def _rows(pos_m, vel_mps, nbr, obstacles, room_size_m, config: SBCConfig):
     """The rows (G, b, h, active) of B problems from the kernel `sbcRows` (learn_hil/native/sbc.c): nbr = (pos
     (B, K, 3), vel, mask (B, K)) or None, obstacles = (xy (B, M, 2), radius (B, M), mask (B, M)) or None,
     room_size_m (3,) or (B, 3) or None (no walls)."""
+    from learn_hil.native import broadcast_contiguous as _as
     from learn_hil.native import contiguous, kernels, ptr
 
     pos = contiguous(np.asarray(pos_m, dtype=float).reshape(-1, 3))
@@ -137,7 +138,8 @@ def _rows(pos_m, vel_mps, nbr, obstacles, room_size_m, config: SBCConfig):
         obstacles = (np.zeros((n_prob, 0, 2)), np.zeros((n_prob, 0)), np.zeros((n_prob, 0), bool))
     k, mo = np.shape(nbr[2])[-1], np.shape(obstacles[2])[-1]
     vel = _as(vel_mps, (n_prob, 3))
-    nbr_pos, nbr_vel, nbr_mask = _as(nbr[0], (n_prob, k, 3)), _as(nbr[1], (n_prob, k, 3)), _as(nbr[2], (n_prob, k), bool)
+    nbr_pos, nbr_vel = _as(nbr[0], (n_prob, k, 3)), _as(nbr[1], (n_prob, k, 3))
+    nbr_mask = _as(nbr[2], (n_prob, k), bool)
     obs_xy, obs_r = _as(obstacles[0], (n_prob, mo, 2)), _as(obstacles[1], (n_prob, mo))
     obs_mask = _as(obstacles[2], (n_prob, mo), bool)
     walls = room_size_m is not None
@@ -149,14 +151,6 @@ def _rows(pos_m, vel_mps, nbr, obstacles, room_size_m, config: SBCConfig):
                       ptr(obs_xy), ptr(obs_r), ptr(obs_mask), ptr(room), ptr(_kernel_config(config)), ptr(g), ptr(b),
                       ptr(h), ptr(active))
     return g, b, h, active.view(bool)
-
-
-def _as(a, shape: tuple[int, ...], dtype=float) -> np.ndarray:
-    """`a` as a C-contiguous array of `shape` and `dtype` (broadcast and copied only where it is not one)."""
-    from learn_hil.native import contiguous
-
-    a = np.asarray(a, dtype=dtype)
-    return contiguous(a if a.shape == shape else np.broadcast_to(a, shape), dtype)
 
 
 def neighbor_rows(

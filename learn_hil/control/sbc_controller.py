@@ -31,7 +31,7 @@ from learn_hil.control.tracking import (
     tracking_acceleration,
 )
 from learn_hil.mission import Cylinder
-from learn_hil.native.libm import arctan2
+from learn_hil.sim.dynamics import yaw_of
 from learn_hil.sim.params import CF21, QuadParams
 
 
@@ -111,7 +111,7 @@ class SBCController:
             nbr_pos, nbr_vel, nbr_mask = nearest_neighbors(sim.pos, sim.vel, self.config)
         obs_xy, obs_r, obs_mask = nearest_obstacles(sim.pos, *sim_obstacle_arrays(sim), self.config)
         if self.config.tof_view_only:
-            yaw = arctan2(sim.rot[..., 1, 0], sim.rot[..., 0, 0])  # libm's on every CPU (native/libm.py)
+            yaw = yaw_of(sim.rot)
             obs_mask = in_tof_view(sim.pos, yaw, obs_xy, obs_r, obs_mask)
         room = np.repeat(_room_per_world(sim), n, axis=0)
         flat = w * n

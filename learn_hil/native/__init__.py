@@ -1,6 +1,6 @@
 """Host-compiled numeric kernels, one C file per idea (dynamics.c, tof.c, collisions.c,
-neighbors.c, radio.c, trajectory.c, active_set.c, sbc.c, attitude.c, actor_fit.c, adam.c, libm.c; common.h): built once per machine,
-loaded with ctypes.
+neighbors.c, radio.c, trajectory.c, active_set.c, sbc.c, attitude.c, actor_fit.c, adam.c, libm.c; common.h):
+built once per machine, loaded with ctypes.
 
 `kernels()` compiles the C files of `learn_hil/native/` with the host compiler into one library
 
@@ -144,6 +144,12 @@ def contiguous(a: np.ndarray, dtype=np.float64) -> np.ndarray:
     if a.dtype == dtype and a.flags.c_contiguous:
         return a
     return np.ascontiguousarray(a, dtype=dtype)
+
+
+def broadcast_contiguous(a, shape: tuple[int, ...], dtype=np.float64) -> np.ndarray:
+    """`a` as a C-contiguous array of `shape` and `dtype`: itself where it is one, else broadcast and copied."""
+    a = np.asarray(a, dtype=dtype)
+    return contiguous(a if a.shape == shape else np.broadcast_to(a, shape), dtype)
 
 
 class PointerCache:

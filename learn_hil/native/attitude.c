@@ -8,9 +8,6 @@
  * the fused multiply-add chain of a BLAS product (what numpy's matmul gave on x86-64).
  * ------------------------------------------------------------------------------------------- */
 
-static inline double npMax(double a, double b) { return a >= b ? a : b; }
-static inline double npMin(double a, double b) { return a <= b ? a : b; }
-static inline double npClip(double v, double lo, double hi) { return npMin(npMax(v, lo), hi); }
 static inline double norm3(const double *v) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 static inline void cross3(const double *a, const double *b, double *out) {
   out[0] = a[1] * b[2] - a[2] * b[1];

@@ -17,6 +17,11 @@
 static inline double minD(double a, double b) { return a < b ? a : b; }
 static inline double maxD(double a, double b) { return a > b ? a : b; }
 static inline double clampD(double v, double lo, double hi) { return minD(maxD(v, lo), hi); }
+/* numpy's maximum / minimum / clip: the first operand when equal, so a zero's sign is numpy's (sbc.c, attitude.c
+ * repeat numpy's operations bit for bit) */
+static inline double npMax(double a, double b) { return a >= b ? a : b; }
+static inline double npMin(double a, double b) { return a <= b ? a : b; }
+static inline double npClip(double v, double lo, double hi) { return npMin(npMax(v, lo), hi); }
 
 /* Rotation matrices (b, 3, 3) -> unit quaternions x, y, z, w with w >= 0 (b, 4) (dynamics.c). */
 void rotToQuat(int32_t b, const double *rot, double *out);

@@ -10,9 +10,6 @@
  * obstacles' sort stays numpy's argsort (in the Python wrapper).
  * ------------------------------------------------------------------------------------------- */
 
-/* numpy's maximum / minimum (the first operand when equal, so the sign of a zero is numpy's) */
-static inline double npMax(double a, double b) { return a >= b ? a : b; }
-static inline double npMin(double a, double b) { return a <= b ? a : b; }
 static inline double npSign(double a) { return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : (a == 0.0 ? 0.0 : a)); }
 /* numpy's remainder: the sign of the divisor */
 static inline double npRemainder(double a, double b) {

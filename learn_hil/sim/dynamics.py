@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from learn_hil.native import PointerCache, contiguous, kernels, ptr
+from learn_hil.native.libm import arctan2
 from learn_hil.sim.params import CF21, QuadParams, mixer_matrix
 
 _FLOAT64_X6 = (np.float64,) * 6
@@ -152,13 +153,14 @@ class Dynamics:
             k = np.arange(1, n_steps + 1)
             d = 1.0 - self.drag_per_mass * self.dt_s  # velocity decay per step
             # v_K = d^K v_0 + sum_k d^(K-k) a_k;  p_K = p_0 + dt sum_k v_k (semi-implicit Euler)
-            # (powers of Python floats: libm's pow, where numpy's AVX-512 build rounds otherwise)
-            cv = np.array([d ** int(n_steps - kk) for kk in k])  # weight of sub-step k's acceleration in v_K
-            cp = np.array([self.dt_s * sum(d ** int(j - kk) for j in range(kk, n_steps + 1)) for kk in k])
+            # d^0 .. d^K as Python floats' powers: libm's pow (numpy's AVX-512 build rounds otherwise)
+            pw = [d ** j for j in range(n_steps + 1)]
+            cv = np.array([pw[n_steps - kk] for kk in k])  # weight of sub-step k's acceleration in v_K
+            cp = np.array([self.dt_s * sum(pw[: n_steps - kk + 1]) for kk in k])
             c = np.concatenate([
                 [1.0 - self.motor_gain, self.f_max], self._mix_dt.reshape(16),
                 [self._gyro_dt[5, 0], self._gyro_dt[6, 1], self._gyro_dt[1, 2], self.rate_clip, 0.5 * self.dt_s,
-                 self.dt_s * float(np.sum([d ** int(kk) for kk in k])), d ** n_steps, -self.gravity_dt * float(np.sum(cp)),
+                 self.dt_s * float(np.sum(pw[1:])), pw[n_steps], -self.gravity_dt * float(np.sum(cp)),
                  -self.gravity_dt * float(np.sum(cv)), float(self.reortho_every)], cp, cv])
             c = (c, ptr(c))
             self._cache[n_steps] = c
@@ -268,5 +270,6 @@ def quat_xyzw_to_rotation(q: np.ndarray) -> np.ndarray:
 
 
 def yaw_of(rot: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) -> (...,) yaw of the body x axis projected on the world xy plane (rad)."""
-    return np.arctan2(rot[..., 1, 0], rot[..., 0, 0])
+    """(..., 3, 3) -> (...,) yaw of the body x axis projected on the world xy plane (rad); libm's atan2 on every CPU
+    (`learn_hil.native.libm`: the training expert's ToF view reads it)."""
+    return arctan2(rot[..., 1, 0], rot[..., 0, 0])

@@ -135,9 +135,9 @@ class FastStudent:
     def __init__(self, actor, device: str = "cpu"):
         import torch
 
-        self.torch = torch
         from learn_hil.policy.fit_kernel import FrozenForward
 
+        self.torch = torch
         self.actor = actor.to(device).eval()
         self.device = device
         self.forward = FrozenForward(self.actor)
