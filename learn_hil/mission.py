@@ -75,6 +75,11 @@ class Drone:
     def goal_m(self) -> Vec3:
         return self.waypoints_m[-1]
 
+    @property
+    def final_yaw_rad(self) -> float:
+        """The yaw its trajectory ends at: the goal yaw, else the start yaw (kept)."""
+        return self.start_yaw_rad if self.goal_yaw_rad is None else self.goal_yaw_rad
+
 
 @dataclass(frozen=True)
 class Takeoff:

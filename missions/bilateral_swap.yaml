@@ -10,10 +10,11 @@ name: bilateral_swap
 description: Four drones swap along the diagonals through a 0.5 m gap in a wall, head-on at the centre.
 
 fleet:
-  - {id: 1, start: [-1.5, -1.5, 0.0], goal: [1.5, 1.5, 0.9], start_yaw_deg: 0}
-  - {id: 2, start: [1.5, 1.5, 0.0], goal: [-1.5, -1.5, 0.9], start_yaw_deg: 180}
-  - {id: 3, start: [-1.5, 1.5, 0.0], goal: [1.5, -1.5, 0.9], start_yaw_deg: 0}
-  - {id: 4, start: [1.5, -1.5, 0.0], goal: [-1.5, 1.5, 0.9], start_yaw_deg: 180}
+# Each drone faces its line of travel (start_yaw_deg): the policy sees the world in its heading frame.
+  - {id: 1, start: [-1.5, -1.5, 0.0], goal: [1.5, 1.5, 0.9], start_yaw_deg: 45}
+  - {id: 2, start: [1.5, 1.5, 0.0], goal: [-1.5, -1.5, 0.9], start_yaw_deg: -135}
+  - {id: 3, start: [-1.5, 1.5, 0.0], goal: [1.5, -1.5, 0.9], start_yaw_deg: -45}
+  - {id: 4, start: [1.5, -1.5, 0.0], goal: [-1.5, 1.5, 0.9], start_yaw_deg: 135}
 
 takeoff: {height_m: 0.9, duration_s: 2.0}
 trajectory:
@@ -31,10 +32,10 @@ world:
     - [0.0, 1.75, 0.10]
     - [0.0, -1.75, 0.10]
 
-# The shipped LEARN policy (learn_hil/policies/default.pt) was trained on the paper's benchmark
-# headings (+x traverses) and does not yet fly this multi-heading swap (see README, Evaluation):
-# the SBC baseline flies it by default. Fly the policy with `--controller learn`.
-policy: {controller: sbc, control_rate_hz: 100}
+# The shipped LEARN policy flies it in the C core, each drone in its heading frame (README, Evaluation:
+# 0.60 in sim by the paper's 0.1 m success radius, the misses mostly 0.08-0.11 m short of these corner goals;
+# `--controller sbc` flies the barrier baseline instead).
+policy: {controller: learn, control_rate_hz: 100}
 radio: {neighbor_rate_hz: 50, k_nearest: 2}
 telemetry: {rate_hz: 100, rerun: true}
 safety:

@@ -1,7 +1,10 @@
 """Session-wide fixtures: the flights that several test files reuse (flown ONCE per session).
 
 `bilateral_flight`: `missions/bilateral_swap.yaml` flown on the virtual fleet through the real
-cflib (~20 s; this multi-heading mission flies the SBC baseline by default, see its file).
+cflib with the SBC baseline (~20 s; `policy.controller: sbc`, so that the fleet, analysis and replay
+tests see a contact-free flight every time).
+`bilateral_learn_flight`: the same mission as shipped, flown by the LEARN policy in the C core (the
+README's first command).
 `ccore_hover_flight`: a short hover flown by the C-core policy (a fresh exported actor named in
 the mission's `policy.checkpoint`), so that replay parity can be checked on a real flight log.
 """
@@ -32,7 +35,20 @@ def bilateral_flight(tmp_path_factory) -> FlownMission:
     path = MISSIONS / "bilateral_swap.yaml"
     tmp = tmp_path_factory.mktemp("bilateral")
     mission = load_mission(path)
+    mission = dataclasses.replace(mission, policy=dataclasses.replace(mission.policy, controller="sbc"))
     summary = run_mission(mission, backend="virtual", out_dir=tmp, progress=False, base_port=19620,
+                          cache_dir=tmp / "toc")
+    return FlownMission(mission, summary, Path(summary.log_path))
+
+
+@pytest.fixture(scope="session")
+def bilateral_learn_flight(tmp_path_factory) -> FlownMission:
+    from learn_hil.fleet import run_mission
+    from learn_hil.mission import load_mission
+
+    tmp = tmp_path_factory.mktemp("bilateral_learn")
+    mission = load_mission(MISSIONS / "bilateral_swap.yaml")
+    summary = run_mission(mission, backend="virtual", out_dir=tmp, progress=False, base_port=19670,
                           cache_dir=tmp / "toc")
     return FlownMission(mission, summary, Path(summary.log_path))
 

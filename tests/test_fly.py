@@ -70,13 +70,40 @@ def test_fly_bilateral_swap_lands_at_the_goals_without_collision(bilateral_fligh
     _check_landed_at_goals(bilateral_flight.summary.to_dict(), bilateral_flight.summary.log_path)
 
 
+def test_the_shipped_bilateral_swap_is_flown_by_the_policy_in_the_c_core(bilateral_learn_flight):
+    """The README's first command: `missions/bilateral_swap.yaml` as shipped (policy.controller: learn). The C core
+    flies every drone from the hover before the trajectories to the hover after them, each drone at the yaw of its
+    diagonal (taken off at it: no yaw step when the policy engages), and the flight replays exactly."""
+    from learn_hil import wire
+    from learn_hil.replay import replay_recording
+    from learn_hil.telemetry import read_recording
+
+    s = bilateral_learn_flight.summary
+    assert bilateral_learn_flight.mission.policy.controller == "learn"
+    assert s.outcome == "completed", s.reason
+    rec = read_recording(s.log_path)
+    assert set(json.loads(rec.info["flight_controller"]).values()) == {"learn"}
+    for d in bilateral_learn_flight.mission.fleet:
+        cols = rec.drones[d.id]
+        learn = np.flatnonzero(cols["mode"] == wire.MODE_LEARN)
+        assert len(learn) > 1000  # ~12 s of trajectory and holds at 100 Hz
+        yaw = 2 * np.arctan2(cols["quat_xyzw"][learn, 2], cols["quat_xyzw"][learn, 3])
+        yaw_err = np.abs(np.angle(np.exp(1j * (yaw - d.start_yaw_rad))))
+        assert np.median(yaw_err) < 0.05, d  # faces its diagonal (a contact may spin it for a moment)
+        engage = learn[:50]  # the hover where the policy takes over: at its yaw and height, no step
+        assert yaw_err[:50].max() < 0.05 and np.abs(cols["pos_m"][engage, 2] - d.goal_m[2]).max() < 0.1, d
+    far = [e for e in s.drones if e.status != "landed" or e.landing_error_xy_m > 0.3]
+    assert len(far) <= 1, far  # at most the one drone of a contact (about one flight in four) lands off its corner
+    assert replay_recording(s.log_path)["match"] is True
+
+
 def test_flight_records_onboard_params_and_who_flew(bilateral_flight, ccore_hover_flight):
     from learn_hil.telemetry import read_recording
 
     info = read_recording(bilateral_flight.log_path).info
     assert info["thrust_offset"] == "0.0" and info["tof_alpha"] == "1.0" and info["stale_ms"] == "500"
     params = json.loads(info["onboard_params"])
-    # bilateral_swap.yaml flies the SBC baseline (policy.controller: sbc): the stock controller slot
+    # the fixture flies bilateral_swap.yaml with the SBC baseline (policy.controller: sbc): the stock controller slot
     assert bilateral_flight.mission.policy.controller == "sbc"
     assert set(params) == {"1", "2", "3", "4"} and params["1"]["stabilizer.controller"] == "1"
     assert set(json.loads(info["flight_controller"]).values()) == {"classic"}

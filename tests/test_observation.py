@@ -65,8 +65,8 @@ def test_long_position_error_is_capped_with_its_direction_kept(dp):
 
 def test_identity_attitude_against_goal_yaw_of_90_degrees():
     obs = build_observation(make_state(), make_goal(yaw=math.pi / 2), NBR, TOF)
-    # R = I, R_goal = Rz(90) = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]  ->  R - R_goal row-major
-    np.testing.assert_allclose(obs[6:15], [1, 1, 0, -1, 1, 0, 0, 0, 0], atol=1e-6)
+    # R = I seen in the heading frame of yaw 90: Rz(-90) = [[0, 1, 0], [-1, 0, 0], [0, 0, 1]]; minus I row-major
+    np.testing.assert_allclose(obs[6:15], [-1, 1, 0, -1, -1, 0, 0, 0, 0], atol=1e-6)
 
 
 @pytest.mark.parametrize("yaw", [0.3, -2.0, math.pi, 3.5])
@@ -82,7 +82,80 @@ def test_yaw_offset_rotation_error():
     def rz(t):
         return np.array([[math.cos(t), -math.sin(t), 0], [math.sin(t), math.cos(t), 0], [0, 0, 1]])
 
-    np.testing.assert_allclose(obs[6:15], (rz(yaw) - rz(yaw_goal)).reshape(-1), atol=2e-6)
+    np.testing.assert_allclose(obs[6:15], (rz(yaw - yaw_goal) - np.eye(3)).reshape(-1), atol=2e-6)
+
+
+def _turn(u, t):
+    c, s = math.cos(t), math.sin(t)
+    u = np.array(u, np.float64)
+    return np.stack([c * u[..., 0] - s * u[..., 1], s * u[..., 0] + c * u[..., 1], u[..., 2]], axis=-1)
+
+
+def _quat_mul(a, b):  # xyzw
+    ax, ay, az, aw = np.moveaxis(a, -1, 0)
+    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], axis=-1)
+
+
+@pytest.mark.parametrize("turn_rad", [0.7, math.pi / 2, -2.4, math.pi])
+def test_a_scene_turned_about_z_with_the_goal_yaw_gives_the_same_observation(turn_rad):
+    # the heading frame: a drone flying the scene turned by t with goal yaw + t sees what it saw before
+    rng = np.random.default_rng(7)
+    n = 50
+    state = np.concatenate([rng.normal(0, 1, (n, 6)), rng.normal(size=(n, 4)), rng.normal(0, 1, (n, 3))], axis=1)
+    goal = np.concatenate([rng.normal(0, 1, (n, 12)), rng.uniform(-3, 3, (n, 1))], axis=1)
+    turned_state, turned_goal = state.copy(), goal.copy()
+    for a in (0, 3):
+        turned_state[:, a:a + 3] = _turn(state[:, a:a + 3], turn_rad)
+        turned_goal[:, a:a + 3] = _turn(goal[:, a:a + 3], turn_rad)
+    turned_state[:, 6:10] = _quat_mul(np.array([0, 0, math.sin(turn_rad / 2), math.cos(turn_rad / 2)]), state[:, 6:10])
+    turned_goal[:, 12] += turn_rad
+    before = self_observation(state, goal)
+    after = self_observation(turned_state, turned_goal)
+    np.testing.assert_allclose(after, before, atol=1e-5)
+    world = self_observation(turned_state, np.concatenate([turned_goal[:, :12], goal[:, 12:]], axis=1))
+    assert np.abs(world[:, 0:2] - before[:, 0:2]).max() > 0.1  # without the goal's turn the view differs
+
+
+def test_at_goal_yaw_zero_the_observation_is_the_world_frame_bit_for_bit():
+    rng = np.random.default_rng(8)
+    state = rng.normal(size=(200, 13)).astype(np.float32)
+    goal = rng.normal(size=(200, 13)).astype(np.float32)
+    goal[:, 12] = 0.0
+    obs = self_observation(state, goal)
+    d = state[:, 0:3] - goal[:, 0:3]
+    n = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2])
+    scale = np.where(n > 1.0, np.float32(1.0) / np.where(n > 1.0, n, 1), np.float32(1.0))
+    np.testing.assert_array_equal(obs[:, 0:3], d * scale[:, None])
+    np.testing.assert_array_equal(obs[:, 3:6], state[:, 3:6] - goal[:, 3:6])
+    r = quat_to_rotation(state[:, 6:10]).reshape(-1, 9)
+    np.testing.assert_array_equal(obs[:, 6:15], r - np.eye(3, dtype=np.float32).reshape(9))
+
+
+def test_the_neighbor_table_turns_dp_and_dv_into_the_heading_frame():
+    from learn_hil.onboard.neighbors import NeighborTable
+
+    rng = np.random.default_rng(9)
+    b, s = 40, 5
+    self_pos, self_vel = rng.normal(0, 2, (b, 3)), rng.normal(0, 0.5, (b, 3))  # inside the clips
+    table = NeighborTable(b, np.arange(s))
+    table.pos[:] = rng.normal(0, 2, (b, s, 3))
+    table.vel[:] = rng.normal(0, 0.5, (b, s, 3))
+    table.valid[:] = rng.random((b, s)) < 0.5
+    heading = rng.uniform(-3, 3, b)
+    world, count = table.observation(self_pos, self_vel)
+    zero, _ = table.observation(self_pos, self_vel, heading_rad=np.zeros(b))
+    np.testing.assert_array_equal(zero, world)  # heading 0: the world axes, bit for bit
+    turned, count_t = table.observation(self_pos, self_vel, heading_rad=heading)
+    np.testing.assert_array_equal(count_t, count)  # the selection is the same
+    for k in range(layout.NEIGHBOR_K):
+        real = k < count
+        for part in (0, 3):
+            a = 6 * k + part
+            want = np.stack([_turn(world[i, a:a + 3], -heading[i]) for i in range(b)])
+            np.testing.assert_allclose(turned[real, a:a + 3], want[real], atol=1e-5)
+            np.testing.assert_array_equal(turned[~real, a:a + 3], world[~real, a:a + 3])  # placeholders stay
 
 
 def test_rotation_matches_scipy_and_normalises_the_quaternion():

@@ -107,3 +107,18 @@ def test_shipped_policy_hovers_in_hover_yaml_within_10_cm_and_a_fresh_one_does_n
         assert worst < 0.1, f"shipped policy hovers {worst:.3f} m from its goal"
     else:
         assert worst > 0.1, "an untrained network hovered: this test could not tell trained from untrained"
+
+
+def test_shipped_policy_flies_the_bilateral_swap_head_on_through_the_gap():
+    """Four drones swap along the diagonals, head-on through a 0.5 m gap: headings the paper's +x benchmarks never
+    fly. Each drone faces its line of travel and sees the world in its heading frame; the policy that learned
+    head-on traffic (circle-swap worlds) gets most of them through (the +x-only policy before it: 0 of 120)."""
+    from learn_hil.policy.torch_controller import LearnController
+    from learn_hil.sim.runner import run_closed_loop
+    from learn_hil.sim.world import make_scenario
+
+    mission = make_scenario("bilateral-swap")
+    assert {round(float(np.degrees(d.start_yaw_rad))) for d in mission.fleet} == {45, -135, -45, 135}
+    res = run_closed_loop([mission] * 6, LearnController(actor=_shipped()[1]), seed=2, with_traversability=False)
+    success = float(res.metrics["quad_success"])  # over the 6 worlds' 24 drones
+    assert success >= 0.75, f"bilateral swap quad success {success:.3f}"

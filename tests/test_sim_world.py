@@ -100,6 +100,30 @@ def test_scenarios_build_and_start_hovering(name):
         assert d.min() > 0.3
 
 
+@pytest.mark.parametrize("name", ["circle-swap", "wall-swap", "bilateral-swap", "unilateral-swap", "high-conflict"])
+def test_multi_heading_scenarios_face_each_drone_along_its_line_and_swap_head_on(name):
+    for seed in range(6):
+        m = make_scenario(name, seed=seed)
+        starts = np.array([d.start_m[:2] for d in m.fleet])
+        goals = np.array([d.goal_m[:2] for d in m.fleet])
+        travel = goals - starts
+        yaw = np.array([d.start_yaw_rad for d in m.fleet])
+        np.testing.assert_allclose(np.stack([np.cos(yaw), np.sin(yaw)], 1),
+                                   travel / np.linalg.norm(travel, axis=1, keepdims=True), atol=1e-12)
+        half_room = np.array(m.world.room_size_m[:2]) / 2
+        assert (np.abs(np.concatenate([starts, goals])) < half_room - 0.3).all()
+        if name in ("circle-swap", "wall-swap"):  # each drone's goal is another's start: pairs swap head-on
+            into = np.linalg.norm(goals[:, None] - starts[None], axis=-1).argmin(axis=1)
+            np.testing.assert_allclose(goals, starts[into], atol=1e-12)
+            np.testing.assert_array_equal(into[into], np.arange(len(starts)))
+    wall = [make_scenario("wall-swap", seed=s) for s in range(20)]
+    assert len({m.world.room_size_m for m in wall}) == 20 and all(m.world.obstacles for m in wall)
+    for m in wall:
+        ys = np.sort([o.y_m for o in m.world.obstacles])
+        gaps = np.diff(ys) - 2 * m.world.obstacles[0].radius_m
+        assert ((gaps > 0.4 - 1e-9) & (gaps < 0.7)).all() and all(o.x_m == 0.0 for o in m.world.obstacles)
+
+
 def test_swap_goal_mirrors_y_and_trials_redraw():
     m = make_scenario("swap-goal", 8, seed=1)
     for d in m.fleet:

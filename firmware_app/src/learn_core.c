@@ -287,6 +287,13 @@ static void placeholder(float *slot6) {
 }
 
 /* Drop entries not heard for neighbor_timeout_ms; returns 1 when one was dropped. */
+/* A world-frame vector u into the heading frame of a yaw with cosine c and sine sn: Rz(-yaw) u. */
+static void turnToHeading(float u[3], float c, float sn) {
+  const float u0 = u[0];
+  u[0] = c * u0 + sn * u[1];
+  u[1] = c * u[1] - sn * u0;
+}
+
 static int ageTable(learn_ctx_t *ctx, uint32_t now_ms) {
   int dropped = 0;
   for (int i = 0; i < LEARN_NEIGHBOR_TABLE_SIZE; i++) {
@@ -299,8 +306,9 @@ static int ageTable(learn_ctx_t *ctx, uint32_t now_ms) {
   return dropped;
 }
 
-/* The K = 2 nearest entries by |dp| (ties: lower id first), clipped; placeholder for missing. */
-static void buildNeighborObs(learn_ctx_t *ctx, const float p_self[3], const float v_self[3]) {
+/* The K = 2 nearest entries by |dp| (ties: lower id first), dp and dv turned into the heading frame of
+ * the goal yaw, clipped; placeholder for missing. */
+static void buildNeighborObs(learn_ctx_t *ctx, const float p_self[3], const float v_self[3], float yaw_goal) {
   int best[LEARN_NEIGHBOR_K];
   float best_d2[LEARN_NEIGHBOR_K];
   for (int k = 0; k < LEARN_NEIGHBOR_K; k++) {
@@ -336,6 +344,8 @@ static void buildNeighborObs(learn_ctx_t *ctx, const float p_self[3], const floa
     }
   }
   ctx->nbr_count = 0;
+  const float c = cosf(yaw_goal);
+  const float sn = sinf(yaw_goal);
   for (int k = 0; k < LEARN_NEIGHBOR_K; k++) {
     float *out = &ctx->nbr_obs[k * LEARN_NEIGHBOR_FEATURES];
     if (best[k] < 0) {
@@ -343,16 +353,23 @@ static void buildNeighborObs(learn_ctx_t *ctx, const float p_self[3], const floa
       continue;
     }
     const learn_neighbor_entry_t *e = &ctx->table[best[k]];
+    float dp[3], dv[3];
     for (int j = 0; j < 3; j++) {
-      out[j] = clampf(e->pos_m[j] - p_self[j], -LEARN_NEIGHBOR_POS_CLIP_M, LEARN_NEIGHBOR_POS_CLIP_M);
-      out[3 + j] = clampf(e->vel_mps[j] - v_self[j], -LEARN_NEIGHBOR_VEL_CLIP_MPS, LEARN_NEIGHBOR_VEL_CLIP_MPS);
+      dp[j] = e->pos_m[j] - p_self[j];
+      dv[j] = e->vel_mps[j] - v_self[j];
+    }
+    turnToHeading(dp, c, sn);
+    turnToHeading(dv, c, sn);
+    for (int j = 0; j < 3; j++) {
+      out[j] = clampf(dp[j], -LEARN_NEIGHBOR_POS_CLIP_M, LEARN_NEIGHBOR_POS_CLIP_M);
+      out[3 + j] = clampf(dv[j], -LEARN_NEIGHBOR_VEL_CLIP_MPS, LEARN_NEIGHBOR_VEL_CLIP_MPS);
     }
     ctx->nbr_count++;
   }
 }
 
-/* self (18): p - p_goal (norm capped at LEARN_GOAL_POS_ERROR_CLIP_M, direction kept), v - v_goal,
- * (R - Rz(yaw_goal)) row-major, omega - omega_goal. */
+/* self (18), in the heading frame of the goal yaw: p - p_goal (norm capped at LEARN_GOAL_POS_ERROR_CLIP_M,
+ * direction kept), v - v_goal, (Rz(-yaw_goal) R - I) row-major, omega - omega_goal (body). */
 static void buildSelfObs(const float s[LEARN_STATE_DIM], const float g[LEARN_GOAL_DIM], float out[LEARN_SELF_DIM]) {
   for (int i = 0; i < 3; i++) {
     out[i] = s[i] - g[i];
@@ -366,6 +383,10 @@ static void buildSelfObs(const float s[LEARN_STATE_DIM], const float g[LEARN_GOA
     out[1] *= scale;
     out[2] *= scale;
   }
+  const float c = cosf(g[12]);
+  const float sn = sinf(g[12]);
+  turnToHeading(&out[0], c, sn);
+  turnToHeading(&out[3], c, sn);
   float qx = s[6], qy = s[7], qz = s[8], qw = s[9];
   const float n = sqrtf(qx * qx + qy * qy + qz * qz + qw * qw);
   if (n < 1e-6f) {
@@ -384,11 +405,11 @@ static void buildSelfObs(const float s[LEARN_STATE_DIM], const float g[LEARN_GOA
       2.0f * (qx * qy + qz * qw), 1.0f - 2.0f * (qx * qx + qz * qz), 2.0f * (qy * qz - qx * qw),
       2.0f * (qx * qz - qy * qw), 2.0f * (qy * qz + qx * qw), 1.0f - 2.0f * (qx * qx + qy * qy),
   };
-  const float c = cosf(g[12]);
-  const float sn = sinf(g[12]);
-  const float rg[9] = {c, -sn, 0.0f, sn, c, 0.0f, 0.0f, 0.0f, 1.0f};
-  for (int i = 0; i < 9; i++) {
-    out[6 + i] = r[i] - rg[i];
+  for (int j = 0; j < 3; j++) {
+    const float r0 = r[j], r1 = r[3 + j];
+    out[6 + j] = (c * r0 + sn * r1) - (j == 0 ? 1.0f : 0.0f);
+    out[9 + j] = (c * r1 - sn * r0) - (j == 1 ? 1.0f : 0.0f);
+    out[12 + j] = r[6 + j] - (j == 2 ? 1.0f : 0.0f);
   }
 }
 
@@ -447,7 +468,7 @@ uint8_t learnCoreStep(learn_ctx_t *ctx, const float state[LEARN_STATE_DIM], cons
         ctx->nbr_count = (uint8_t)(ctx->nbr_count + (is_placeholder ? 0 : 1));
       }
     } else {
-      buildNeighborObs(ctx, &state[0], &state[3]);
+      buildNeighborObs(ctx, &state[0], &state[3], goal[12]);
     }
     encodeToken(&ctx->tok[1], ctx->nbr_obs, LEARN_NEIGHBOR_OFFSET, LEARN_NEIGHBOR_DIM, learnWeightNbrW,
                 learnWeightNbrB);

@@ -5,6 +5,7 @@
  * parses this file and compares every number with the Python module. Do not change one side only.
  *
  * Frames: world ENU (z up, metres); rotations body -> world; quaternion stored x, y, z, w.
+ * The observation's world vectors are in the heading frame: the world turned about z by the goal yaw.
  * ToF: flat index 8 * sensor + zone; sensors counter-clockwise from the front (front, left,
  * back, right); zone 0 on the sensor's right-hand side, zones increasing counter-clockwise.
  */

@@ -208,12 +208,14 @@ def nearest_neighbors(
 
 
 def radio_neighbors(
-    pos_m: np.ndarray, vel_mps: np.ndarray, neighbor_obs: np.ndarray, neighbor_count: np.ndarray, config: SBCConfig
+    pos_m: np.ndarray, vel_mps: np.ndarray, neighbor_obs: np.ndarray, neighbor_count: np.ndarray, config: SBCConfig,
+    heading_rad: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The neighbors as the drone's radio reports them: neighbor_obs (W, N, 12) in the onboard layout
-    ([dp, dv] neighbor - self of the nearest heard, real ones first) and neighbor_count (W, N) of the
-    real ones, placed relative to the drone's own pos, vel (W, N, 3) -> nbr_pos, nbr_vel (W, N, K, 3),
-    mask (W, N, K), as `nearest_neighbors` returns them; one further than `sensing_range_m` is masked out."""
+    ([dp, dv] neighbor - self of the nearest heard, real ones first, in the heading frame of heading_rad
+    (W, N), None: world axes) and neighbor_count (W, N) of the real ones, placed relative to the drone's own
+    pos, vel (W, N, 3) -> nbr_pos, nbr_vel (W, N, K, 3), mask (W, N, K), as `nearest_neighbors` returns
+    them; one further than `sensing_range_m` is masked out."""
     from learn_hil.onboard import layout
 
     k = config.neighbor_k
@@ -222,6 +224,11 @@ def radio_neighbors(
                          "holds")
     obs = np.asarray(neighbor_obs, float).reshape(pos_m.shape[:2] + (layout.NEIGHBOR_K, layout.NEIGHBOR_FEATURES))
     dp, dv = obs[..., :k, 0:3], obs[..., :k, 3:6]
+    if heading_rad is not None and np.any(heading_rad):  # heading frame -> world: Rz(heading)
+        c = np.cos(heading_rad)[..., None]
+        s = np.sin(heading_rad)[..., None]
+        dp = np.stack([c * dp[..., 0] - s * dp[..., 1], s * dp[..., 0] + c * dp[..., 1], dp[..., 2]], axis=-1)
+        dv = np.stack([c * dv[..., 0] - s * dv[..., 1], s * dv[..., 0] + c * dv[..., 1], dv[..., 2]], axis=-1)
     mask = (np.arange(k) < np.asarray(neighbor_count)[..., None]) & (np.linalg.norm(dp, axis=-1) <= config.sensing_range_m)
     nbr_pos = np.where(mask[..., None], pos_m[:, :, None, :] + dp, 1e3)
     nbr_vel = np.where(mask[..., None], vel_mps[:, :, None, :] + dv, 0.0)

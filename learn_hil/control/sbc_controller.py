@@ -106,7 +106,7 @@ class SBCController:
                                       max_error_m=self.config.max_tracking_error_m)
         if self.config.radio_view_only:
             nbr_pos, nbr_vel, nbr_mask = radio_neighbors(sim.pos, sim.vel, sim.neighbor_obs, sim.neighbor_count,
-                                                         self.config)
+                                                         self.config, sim.neighbor_heading_rad)
         else:
             nbr_pos, nbr_vel, nbr_mask = nearest_neighbors(sim.pos, sim.vel, self.config)
         obs_xy, obs_r, obs_mask = nearest_obstacles(sim.pos, *sim_obstacle_arrays(sim), self.config)

@@ -148,11 +148,11 @@ class _Flight:
 
         def land(s: DroneState) -> None:
             s.phase = "landing"
-            s.link.cf.high_level_commander.land(0.0, land_s)
+            s.link.cf.high_level_commander.land(0.0, land_s, yaw=s.drone.final_yaw_rad)
 
         self.command_all(land)
         # A lost drone may still hear us even if we do not hear it.
-        self.command_all(lambda s: s.link.cf.high_level_commander.land(0.0, land_s),
+        self.command_all(lambda s: s.link.cf.high_level_commander.land(0.0, land_s, yaw=s.drone.final_yaw_rad),
                          [s for s in self.states if s.status == "lost"])
 
     def emergency_stop_all(self, reason: str) -> None:
@@ -290,7 +290,10 @@ class _Flight:
 
         def takeoff(s: DroneState) -> None:
             s.phase = "takeoff"
-            s.link.cf.high_level_commander.takeoff(m.takeoff.height_m, m.takeoff.duration_s)
+            # at the drone's own yaw (cflib's default is yaw 0): the trajectory starts from it, and a
+            # policy that sees the world in its heading frame must not be handed a yaw step
+            s.link.cf.high_level_commander.takeoff(m.takeoff.height_m, m.takeoff.duration_s,
+                                                   yaw=s.drone.start_yaw_rad)
 
         self.command_all(takeoff)
         self.event("info", f"take off to {m.takeoff.height_m} m")

@@ -73,7 +73,7 @@ _SIGNATURES = {
     "attMix": (None, [_I32, _P, _P, _P, _P]),
     "libmPow": (None, [_I64, _P, _P, _P]),
     "libmAtan2": (None, [_I64, _P, _P, _P]),
-    "nbrObservation": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _P, _D, _D, _P, _I32, _P, _P]),
+    "nbrObservation": (None, [_I32, _I32, _I32, _P, _P, _P, _P, _P, _P, _I32, _P, _P, _D, _D, _P, _I32, _P, _P]),
 }
 _LIB: ctypes.CDLL | None = None
 _LOCK = threading.Lock()

@@ -5,14 +5,15 @@
  * Neighbor tables (onboard/neighbors.py, rules 1 and 4-7).
  * ------------------------------------------------------------------------------------------- */
 
-/* Rules 4-7 for the rows with select[b] != 0 (select NULL: every row): self_pos, self_vel (B, 3);
+/* Rules 4-8 for the rows with select[b] != 0 (select NULL: every row): self_pos, self_vel (B, 3);
  * nbr_pos, nbr_vel (B, S, 3); valid (B, S) uint8; ids (B, S) int64, or (S,) when ids_per_row = 0;
- * clip: pos, vel clip; placeholder (3,); ablate: placeholders only. Out: obs (B, 6 K) float32,
- * count (B,) int64. K <= 8. */
+ * heading (B,) the receiver's heading (goal yaw, rad), dp and dv turned by -heading before the clip
+ * (NULL: world axes); clip: pos, vel clip; placeholder (3,); ablate: placeholders only.
+ * Out: obs (B, 6 K) float32, count (B,) int64. K <= 8. */
 void nbrObservation(int32_t b, int32_t s, int32_t k_max, const double *self_pos, const double *self_vel,
                     const double *nbr_pos, const double *nbr_vel, const uint8_t *valid, const int64_t *ids,
-                    int32_t ids_per_row, const uint8_t *select, double pos_clip, double vel_clip,
-                    const double *placeholder, int32_t ablate, float *obs, int64_t *count) {
+                    int32_t ids_per_row, const uint8_t *select, const double *heading, double pos_clip,
+                    double vel_clip, const double *placeholder, int32_t ablate, float *obs, int64_t *count) {
   for (int32_t bi = 0; bi < b; bi++) {
     if (select != NULL && !select[bi]) continue;
     const size_t row = (size_t)bi;
@@ -40,14 +41,26 @@ void nbrObservation(int32_t b, int32_t s, int32_t k_max, const double *self_pos,
       if (n_best < k_max) n_best++;
     }
     float *o = obs + row * (size_t)(6 * k_max);
+    const double c = heading != NULL ? cos(heading[row]) : 1.0;
+    const double sn = heading != NULL ? sin(heading[row]) : 0.0;
     for (int32_t q = 0; q < k_max; q++) {
       if (q < n_best) {
         const size_t slot = row * (size_t)s + (size_t)best[q];
+        double dp[3], dv[3];
         for (int a = 0; a < 3; a++) {
-          const double dp = nbr_pos[3 * slot + a] - p0[a];
-          const double dv = nbr_vel[3 * slot + a] - v0[a];
-          o[6 * q + a] = (float)clampD(dp, -pos_clip, pos_clip);
-          o[6 * q + 3 + a] = (float)clampD(dv, -vel_clip, vel_clip);
+          dp[a] = nbr_pos[3 * slot + a] - p0[a];
+          dv[a] = nbr_vel[3 * slot + a] - v0[a];
+        }
+        if (heading != NULL) { /* world -> heading frame: Rz(-heading) */
+          const double px = dp[0], vx = dv[0];
+          dp[0] = c * px + sn * dp[1];
+          dp[1] = c * dp[1] - sn * px;
+          dv[0] = c * vx + sn * dv[1];
+          dv[1] = c * dv[1] - sn * vx;
+        }
+        for (int a = 0; a < 3; a++) {
+          o[6 * q + a] = (float)clampD(dp[a], -pos_clip, pos_clip);
+          o[6 * q + 3 + a] = (float)clampD(dv[a], -vel_clip, vel_clip);
         }
       } else {
         for (int a = 0; a < 3; a++) {

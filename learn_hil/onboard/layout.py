@@ -21,15 +21,18 @@ Flat index of (s, j) is 8 * s + j. Ranges are integer millimetres on the wire (w
 sensor reports), metres in the observation, clipped to [0, TOF_MAX_RANGE_M]; a zone whose
 status is not valid (5 or 9) reads TOF_MAX_RANGE_M.
 
+Heading frame: the world frame turned about z by the goal yaw (the trajectory's yaw); world vectors
+of the observation are expressed in it, so the policy sees any heading as the +x traverses it was
+trained on when the drone faces its line of travel. At goal yaw 0 it is the world frame.
+
 Observation (62 float32 values, in this order)
 ----------------------------------------------
-self (18):      p - p_goal (3, world; scaled down to norm GOAL_POS_ERROR_CLIP_M when longer,
-                direction kept), v - v_goal (3, world),
-                (R - R_goal) flattened row-major (9), omega - omega_goal (3, body).
-                R_goal = Rz(yaw_goal).
+self (18):      p - p_goal (3, heading frame; scaled down to norm GOAL_POS_ERROR_CLIP_M when longer,
+                direction kept), v - v_goal (3, heading frame),
+                (Rz(-yaw_goal) R - I) flattened row-major (9), omega - omega_goal (3, body).
 neighbors (12): for the K = 2 nearest neighbors heard (nearest first, by |dp|):
-                dp = p_neighbor - p_self (3, world, each clipped to +-NEIGHBOR_POS_CLIP_M),
-                dv = v_neighbor - v_self (3, world, each clipped to +-NEIGHBOR_VEL_CLIP_MPS).
+                dp = p_neighbor - p_self (3, heading frame, each clipped to +-NEIGHBOR_POS_CLIP_M),
+                dv = v_neighbor - v_self (3, heading frame, each clipped to +-NEIGHBOR_VEL_CLIP_MPS).
                 A missing neighbor reads NEIGHBOR_PLACEHOLDER_DP_M, dv = 0.
 tof (32):       ranges in metres, flat index 8 * s + j as above.
 

@@ -225,7 +225,7 @@ class OnboardLoop:
                 self._nbr_dirty = True
                 self._ablated_last = self.ablate_neighbors
             if self._nbr_dirty:
-                self._nbr_obs = self._current_neighbor_obs(state, now_ms)
+                self._nbr_obs = self._current_neighbor_obs(state, float(goal[12]))
                 self._cache.update_neighbors(self._nbr_obs[None], None)
                 self._nbr_dirty = False
             tof_age = (2**16 - 1) if self._tof_time_ms is None else int(now_ms) - self._tof_time_ms
@@ -249,7 +249,7 @@ class OnboardLoop:
         self.last = out
         return out
 
-    def _current_neighbor_obs(self, state: np.ndarray, now_ms: int) -> np.ndarray:
+    def _current_neighbor_obs(self, state: np.ndarray, heading_rad: float) -> np.ndarray:
         if self.ablate_neighbors:
             self.neighbor_count = 0
             return PLACEHOLDER_NEIGHBOR_OBS.copy()
@@ -261,6 +261,6 @@ class OnboardLoop:
             self.neighbor_count = 0
             return PLACEHOLDER_NEIGHBOR_OBS.copy()
         obs, count = self._table.observation(state[None, 0:3].astype(np.float64),
-                                             state[None, 3:6].astype(np.float64))
+                                             state[None, 3:6].astype(np.float64), heading_rad=np.array([heading_rad]))
         self.neighbor_count = int(count[0])
         return np.asarray(obs[0], np.float32)

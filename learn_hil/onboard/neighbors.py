@@ -25,6 +25,10 @@ Rules (identical in `firmware_app/src/learn_core.c`):
 6. Missing (fewer than K valid): dp = NEIGHBOR_PLACEHOLDER_DP_M (5, 5, 5), dv = 0, filling the
    slots after the real neighbors. `ablate` (param learn.ablateNbr) feeds placeholders only.
 7. Output is float32, layout [dp0, dv0, dp1, dv1] (12).
+8. Frame: dp and dv are expressed in the receiver's heading frame, the world frame turned by the
+   goal yaw psi of the rebuild step (x' = cos psi x + sin psi y, y' = cos psi y - sin psi x, z' = z,
+   before the clip of rule 5; placeholders are not turned). The policy's observation is
+   heading-invariant (see `learn_hil.onboard.observation`); psi = 0 gives world axes.
 """
 
 from __future__ import annotations
@@ -53,22 +57,26 @@ def rows_any(mask: np.ndarray) -> np.ndarray:
 
 def neighbor_observation(self_pos: np.ndarray, self_vel: np.ndarray, nbr_pos: np.ndarray,
                          nbr_vel: np.ndarray, valid: np.ndarray, nbr_id: np.ndarray,
-                         *, ablate: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """Select the K nearest valid entries (rules 4-7).
+                         *, heading_rad: np.ndarray | None = None, ablate: bool = False
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """Select the K nearest valid entries (rules 4-8).
 
     self_pos, self_vel (B, 3); nbr_pos, nbr_vel (B, S, 3); valid (B, S) bool; nbr_id (B, S) or (S,)
-    integer ids (tie-break). Returns (obs (B, 12) float32, count (B,) int of real neighbors used).
+    integer ids (tie-break); heading_rad (B,) the receivers' goal yaw (None: world axes).
+    Returns (obs (B, 12) float32, count (B,) int of real neighbors used).
     """
     b = valid.shape[0]
     obs = np.empty((b, 6 * K), dtype=np.float32)
     count = np.empty(b, dtype=np.int64)
-    neighbor_observation_into(obs, count, None, self_pos, self_vel, nbr_pos, nbr_vel, valid, nbr_id, ablate=ablate)
+    neighbor_observation_into(obs, count, None, self_pos, self_vel, nbr_pos, nbr_vel, valid, nbr_id,
+                              heading_rad=heading_rad, ablate=ablate)
     return obs, count
 
 
 def neighbor_observation_into(obs: np.ndarray, count: np.ndarray, select: np.ndarray | None, self_pos: np.ndarray,
                               self_vel: np.ndarray, nbr_pos: np.ndarray, nbr_vel: np.ndarray, valid: np.ndarray,
-                              nbr_id: np.ndarray, *, ablate: bool = False) -> None:
+                              nbr_id: np.ndarray, *, heading_rad: np.ndarray | None = None,
+                              ablate: bool = False) -> None:
     """`neighbor_observation` written in place into obs (B, 12) float32 and count (B,) int64 (both
     C-contiguous), only for the rows where `select` (B,) bool is set (None: every row)."""
     b, s = np.shape(valid)
@@ -79,20 +87,28 @@ def neighbor_observation_into(obs: np.ndarray, count: np.ndarray, select: np.nda
     ids = contiguous(np.asarray(nbr_id), np.int64)
     # converted copies held in names until the call returns (a temporary's memory is freed once ptr() returns)
     pos, vel, ok = contiguous(nbr_pos), contiguous(nbr_vel), contiguous(valid, np.bool_)
-    _select(b, s, self_pos, self_vel, ptr(pos), ptr(vel), ptr(ok), ids, select, ablate, ptr(obs), ptr(count))
+    _select(b, s, self_pos, self_vel, ptr(pos), ptr(vel), ptr(ok), ids, select, heading_rad, ablate, ptr(obs),
+            ptr(count))
 
 
 def _select(b: int, s: int, self_pos: np.ndarray, self_vel: np.ndarray, p_pos: int, p_vel: int, p_valid: int,
-            ids: np.ndarray, select: np.ndarray | None, ablate: bool, p_obs: int, p_count: int) -> None:
-    """Rules 4-7 in one compiled loop (`learn_hil/native/neighbors.c: nbrObservation`): per row a
-    scan of the S slots that keeps the K best by (|dp|^2, id), then the clipped features and the
-    placeholders. ids: int64 (S,) or (B, S)."""
+            ids: np.ndarray, select: np.ndarray | None, heading_rad: np.ndarray | None, ablate: bool, p_obs: int,
+            p_count: int) -> None:
+    """Rules 4-8 in one compiled loop (`learn_hil/native/neighbors.c: nbrObservation`): per row a
+    scan of the S slots that keeps the K best by (|dp|^2, id), then the turned, clipped features and
+    the placeholders. ids: int64 (S,) or (B, S); heading_rad (B,) or None (world axes, also when
+    every heading is 0: the same values)."""
     sel_a = None if select is None else contiguous(select, np.bool_)
     pos, vel = contiguous(self_pos), contiguous(self_vel)  # held until the call returns
+    heading = None
+    if heading_rad is not None:
+        heading = contiguous(np.asarray(heading_rad).reshape(b))
+        if not heading.any():
+            heading = None
     kernels().nbrObservation(
-        b, s, K, ptr(pos), ptr(vel), p_pos, p_vel, p_valid, ptr(ids),
-        int(ids.ndim == 2), ptr(sel_a), layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR,
-        int(bool(ablate or s == 0)), p_obs, p_count)
+        b, s, K, ptr(pos), ptr(vel), p_pos, p_vel, p_valid, ptr(ids), int(ids.ndim == 2), ptr(sel_a), ptr(heading),
+        layout.NEIGHBOR_POS_CLIP_M, layout.NEIGHBOR_VEL_CLIP_MPS, _PLACEHOLDER_PTR, int(bool(ablate or s == 0)),
+        p_obs, p_count)
 
 
 class NeighborTable:
@@ -119,13 +135,15 @@ class NeighborTable:
         return self._pointers.of((self.pos, self.vel, self.heard_s, self.valid), _TABLE_DTYPES)
 
     def observe_into(self, obs: np.ndarray, count: np.ndarray, select: np.ndarray, self_pos: np.ndarray,
-                     self_vel: np.ndarray, *, ablate: bool = False, out_ptrs: tuple[int, int] | None = None) -> None:
+                     self_vel: np.ndarray, *, heading_rad: np.ndarray | None = None, ablate: bool = False,
+                     out_ptrs: tuple[int, int] | None = None) -> None:
         """`neighbor_observation_into` of these tables (rows where `select` (B,) bool is set), with
         the tables' addresses cached; `out_ptrs`: the addresses of obs and count when known."""
         b, s = self.valid.shape
         p_pos, p_vel, _, p_valid = self.pointers()
         o_obs, o_count = out_ptrs if out_ptrs is not None else (ptr(obs), ptr(count))
-        _select(b, s, self_pos, self_vel, p_pos, p_vel, p_valid, self._ids64, select, ablate, o_obs, o_count)
+        _select(b, s, self_pos, self_vel, p_pos, p_vel, p_valid, self._ids64, select, heading_rad, ablate, o_obs,
+                o_count)
 
     def receive(self, mask: np.ndarray, pos: np.ndarray, vel: np.ndarray, now_s: float) -> np.ndarray:
         """Store packets: mask (B, S) which slots heard a packet now, pos/vel (B, S, 3) their contents.
@@ -150,8 +168,8 @@ class NeighborTable:
         """(B, S) age of each entry (inf where never heard)."""
         return now_s - self.heard_s
 
-    def observation(self, self_pos: np.ndarray, self_vel: np.ndarray, *, ablate: bool = False
-                    ) -> tuple[np.ndarray, np.ndarray]:
-        """(B, 12) float32 observation and (B,) neighbor count (rules 4-7)."""
+    def observation(self, self_pos: np.ndarray, self_vel: np.ndarray, *, heading_rad: np.ndarray | None = None,
+                    ablate: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """(B, 12) float32 observation and (B,) neighbor count (rules 4-8)."""
         return neighbor_observation(self_pos, self_vel, self.pos, self.vel, self.valid, self.ids,
-                                    ablate=ablate)
+                                    heading_rad=heading_rad, ablate=ablate)

@@ -4,22 +4,29 @@ Simulation, training, replay and the Python onboard loop all call `build_observa
 (`firmware_app/src/learn_core.c`) mirrors every operation below in float32, in this order.
 All arithmetic is float32: inputs are cast to float32 first, then:
 
+The observation is in the drone's heading frame: the world frame turned about z by the goal yaw
+psi (the min-snap trajectory's yaw), so a drone flying any heading with yaw psi sees what a drone
+flying the same scene turned to psi = 0 sees (ToF and body rates are in the body frame already; the
+neighbor table turns dp and dv the same way, `learn_hil.onboard.neighbors` rule 8). With psi = 0
+every value is the world-frame one, bit for bit. Turning a world vector u into the heading frame:
+    turn(u)    = (c*u0 + s*u1, c*u1 - s*u0, u2),   c, s = cos(psi), sin(psi)
+
 Self part (18), from state13 = [p(3), v(3), q xyzw(4), omega(3)] and
 goal13 = [p(3), v(3), a(3), omega(3), yaw(1)] (see `learn_hil.onboard.layout`):
     d          = p - p_goal;  n_d = sqrt(d0*d0 + d1*d1 + d2*d2)   (summed left to right)
-    obs[0:3]   = d * (C / n_d) if n_d > C else d          C = GOAL_POS_ERROR_CLIP_M (1.0 m)
-    obs[3:6]   = v - v_goal
+    d          = d * (C / n_d) if n_d > C else d          C = GOAL_POS_ERROR_CLIP_M (1.0 m)
+    obs[0:3]   = turn(d)
+    obs[3:6]   = turn(v - v_goal)
     n          = sqrt(qx*qx + qy*qy + qz*qz + qw*qw)      (summed left to right)
     if n < 1e-6: q = (0, 0, 0, 1)  else: q = q / n        (each component divided by n)
     R          = [[1 - 2(y*y + z*z), 2(x*y - z*w),     2(x*z + y*w)],
                   [2(x*y + z*w),     1 - 2(x*x + z*z), 2(y*z - x*w)],
                   [2(x*z - y*w),     2(y*z + x*w),     1 - 2(x*x + y*y)]]   (body -> world)
-    c, s       = cos(yaw_goal), sin(yaw_goal)
-    R_goal     = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
-    obs[6:15]  = (R - R_goal) flattened row-major (R[0,0]-c, R[0,1]+s, R[0,2], R[1,0]-s, ...)
+    R_h        = Rz(-psi) R: rows (c*R0 + s*R1, c*R1 - s*R0, R2)   (body -> heading frame)
+    obs[6:15]  = (R_h - I) flattened row-major (R_goal = Rz(psi) is the identity in the heading frame)
     obs[15:18] = omega - omega_goal                       (body frame)
 Neighbors (12): passed through unchanged (they are already the neighbor table's output:
-    nearest first, dp = p_nbr - p_self clipped, dv = v_nbr - v_self clipped, placeholder).
+    nearest first, dp and dv in the heading frame, clipped, placeholder).
 ToF (32): obs[30:62] = clip(tof_m, 0, 2.0), flat index 8 * sensor + zone.
 
 `tof_mm_to_m` turns a sensor frame (int16 millimetres + status) into metres and
@@ -156,17 +163,20 @@ def _build(state13, goal13, neighbor_obs12, tof_m32, ops) -> Any:
     _check_last_dim("neighbor_obs12", nbr, layout.NEIGHBOR_DIM)
     _check_last_dim("tof_m32", tof, layout.TOF_DIM)
     state, goal, nbr, tof = ops.broadcast(state, goal, nbr, tof)
-    dp = _clip_norm(state[..., 0:3] - goal[..., 0:3], layout.GOAL_POS_ERROR_CLIP_M, ops)
-    dv = state[..., 3:6] - goal[..., 3:6]
-    rot = quat_to_rotation(state[..., 6:10], ops)
-    r = rot.reshape(*rot.shape[:-2], 9)
     yaw = goal[..., 12]
     c = ops.cos(yaw)
     s = ops.sin(yaw)
-    zero = ops.const(0.0, c)
-    one = ops.const(1.0, c)
-    r_goal = ops.stack([c, -s, zero, s, c, zero, zero, zero, one])
-    dr = r - r_goal
+
+    def turn(u0, u1, u2):  # world -> heading frame
+        return [c * u0 + s * u1, c * u1 - s * u0, u2]
+
+    d = _clip_norm(state[..., 0:3] - goal[..., 0:3], layout.GOAL_POS_ERROR_CLIP_M, ops)
+    dp = ops.stack(turn(d[..., 0], d[..., 1], d[..., 2]))
+    v = state[..., 3:6] - goal[..., 3:6]
+    dv = ops.stack(turn(v[..., 0], v[..., 1], v[..., 2]))
+    rot = quat_to_rotation(state[..., 6:10], ops)
+    cols = [turn(rot[..., 0, j], rot[..., 1, j], rot[..., 2, j]) for j in range(3)]  # R_h by columns
+    dr = ops.stack([cols[j][i] - (1.0 if i == j else 0.0) for i in range(3) for j in range(3)])
     domega = state[..., 10:13] - goal[..., 9:12]
     tof_clipped = ops.clip(tof, 0.0, layout.TOF_MAX_RANGE_M)
     return ops.cat([dp, dv, dr, domega, nbr, tof_clipped])

@@ -1,4 +1,4 @@
-# The recipe of the shipped policy learn_hil/policies/default.pt (hash 4e53e8a3, shipped 2026-12-21, twenty-eighth
+# The recipe of carryfullleg6_4e53e8a3.pt (hash 4e53e8a3), the default shipped from 2026-12-21 (twenty-eighth
 # session): one more leg of the chains' last recipe (default_train.yaml, seed 57) from the carry chain's aab2d91e
 # (carryfull_aab2d91e.pt, carryfull_train.yaml: 66.4 min from nothing), with a fresh DAgger dataset (no samples
 # carried):
@@ -11,7 +11,7 @@ seed: 57
 init_checkpoint: carryfull_aab2d91e.pt
 init_checkpoint_hash: aab2d91e
 # Result (--workers 2 --no-eval; 25.3 min beside evaluations, about 13 expected alone): average.pt (iterations 7-13,
-# hash 4e53e8a3) -> default.pt. The gap test: 1.00 at every gap, 0.6-0.2 m. Swap Goal, 50 trials per sweep seed:
+# hash 4e53e8a3) -> default.pt until 2026-12-25 (now carryfullleg6_4e53e8a3.pt). The gap test: 1.00 at every gap, 0.6-0.2 m. Swap Goal, 50 trials per sweep seed:
 # seeds 0-7 0.927 / 0.948 / 0.917 / 0.970 / 0.968 / 0.948 / 0.912 / 0.910 (0.938), seeds 8-15 0.955 / 0.948 / 0.983 /
 # 0.955 / 0.955 / 0.950 / 0.940 / 0.948 (0.954); over the 16 0.946: +0.013 against aab2d91e (paired, standard error
 # 0.005), +0.016 against 80809408 (standard error 0.006), 0.026 below the SBC (standard error 0.007). Straight Line

@@ -43,7 +43,7 @@ from learn_hil.errors import PolicyError
 FORMAT_NAME = "learn-hil-policy"
 FORMAT_VERSION = 1
 DEFAULT_POLICY_FILE = Path(__file__).resolve().parent.parent / "policies" / "default.pt"
-DEFAULT_RECIPE_FILE = DEFAULT_POLICY_FILE.with_name("carryfullleg6_train.yaml")  # the recipe that trained default.pt
+DEFAULT_RECIPE_FILE = DEFAULT_POLICY_FILE.with_name("headon_train.yaml")  # the recipe that trained default.pt
 
 # (export name, attribute path in LearnActor) in the canonical order.
 EXPORT_ORDER: tuple[tuple[str, str], ...] = (

@@ -73,7 +73,8 @@ def python_reference(actor, inp: dict[str, np.ndarray]) -> dict[str, np.ndarray]
     stale = table.valid & (now_s[:, None] - table.heard_s > table.timeout_s + 1e-9)
     table.valid &= ~stale
     nbr_obs, _count = table.observation(inp["state"][:, 0:3].astype(np.float64),
-                                        inp["state"][:, 3:6].astype(np.float64))
+                                        inp["state"][:, 3:6].astype(np.float64),
+                                        heading_rad=inp["goal"][:, 12].astype(np.float64))
     tof_m = tof_mm_to_m(inp["tof_mm"], inp["tof_status"])
     with torch.no_grad():
         obs = build_observation_torch(inp["state"], inp["goal"], nbr_obs, tof_m)

@@ -62,6 +62,7 @@ class Radio:
                                              np.zeros((n_worlds * n_drones, 3)),
                                              ablate=True)[0].reshape(n_worlds, n_drones, -1)
         self.count = np.zeros((n_worlds, n_drones), dtype=np.int64)
+        self.obs_heading_rad = np.zeros((n_worlds, n_drones))  # the heading each row of `obs` was built in
         self._out_ptrs = (ptr(self.obs), ptr(self.count))
         self.sent_total = 0
         self.delivered_total = 0
@@ -71,8 +72,11 @@ class Radio:
         self._next_min_ptr = ptr(self._next_min)
         self._oldest_heard_s = np.inf  # <= every valid entry's heard time (entries only get newer)
 
-    def update(self, now_s: float, est_pos: np.ndarray, est_vel: np.ndarray) -> np.ndarray:
-        """One control step at `now_s` with the drones' estimates (W, N, 3); returns new (W, N)."""
+    def update(self, now_s: float, est_pos: np.ndarray, est_vel: np.ndarray,
+               heading_rad: np.ndarray | None = None) -> np.ndarray:
+        """One control step at `now_s` with the drones' estimates (W, N, 3) and headings (W, N) (their goal
+        yaw: the frame of a rebuilt observation, `learn_hil.onboard.neighbors` rule 8; None: world axes);
+        returns new (W, N)."""
         eps = 1e-9
         k = kernels()
         if self._next_send_min <= now_s + eps:
@@ -114,5 +118,9 @@ class Radio:
             return np.zeros((self.w, self.n), dtype=bool)
         if changed.any():  # rebuild the observation of the changed rows only, in place (rule 3)
             self.table.observe_into(self.obs, self.count, changed, est_pos.reshape(-1, 3), est_vel.reshape(-1, 3),
-                                    ablate=self.config.ablate_neighbors, out_ptrs=self._out_ptrs)
+                                    heading_rad=heading_rad, ablate=self.config.ablate_neighbors,
+                                    out_ptrs=self._out_ptrs)
+            if heading_rad is not None:
+                np.copyto(self.obs_heading_rad, np.asarray(heading_rad).reshape(self.w, self.n),
+                          where=changed.reshape(self.w, self.n))
         return changed.reshape(self.w, self.n)

@@ -200,7 +200,7 @@ class Simulator:
             self._update_tof(first)
         est_pos = np.ascontiguousarray(self._estimate[..., 0:3])  # (once: the radio's kernels take them twice)
         est_vel = np.ascontiguousarray(self._estimate[..., 3:6])
-        self.neighbor_new = self.radio.update(self.t_s, est_pos, est_vel)
+        self.neighbor_new = self.radio.update(self.t_s, est_pos, est_vel, self.goal[..., 12])
         if first:
             self.neighbor_new[:] = True
 
@@ -243,6 +243,11 @@ class Simulator:
     @property
     def neighbor_count(self) -> np.ndarray:
         return self.radio.count
+
+    @property
+    def neighbor_heading_rad(self) -> np.ndarray:
+        """(W, N) the heading (goal yaw) `neighbor_obs` of each drone is expressed in."""
+        return self.radio.obs_heading_rad
 
     def tof_m(self) -> np.ndarray:
         """(W, N, 32) float32 ToF ranges in metres: the onboard conversion, so sim and drone agree."""

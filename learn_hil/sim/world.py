@@ -114,14 +114,23 @@ def rotate_mission(mission: Mission, quarter_turns: int) -> Mission:
 
 # --- scenarios --------------------------------------------------------------------------------
 
-SCENARIOS = ("straight-line", "swap-goal", "gap", "unilateral-swap", "bilateral-swap", "high-conflict")
+SCENARIOS = ("straight-line", "swap-goal", "gap", "unilateral-swap", "bilateral-swap", "high-conflict", "circle-swap",
+             "wall-swap")
 
 
-def _drones(starts: np.ndarray, goals: np.ndarray, yaw_rad: float = 0.0) -> tuple[Drone, ...]:
+def _drones(starts: np.ndarray, goals: np.ndarray, yaw_rad: np.ndarray | float = 0.0) -> tuple[Drone, ...]:
+    yaws = np.broadcast_to(np.asarray(yaw_rad, dtype=float), (len(starts),))
     return tuple(
         Drone(id=i, name=f"cf{i + 1:02d}", uri=None, start_m=(float(s[0]), float(s[1]), 0.0),
-              start_yaw_rad=yaw_rad, waypoints_m=((float(g[0]), float(g[1]), float(g[2])),))
-        for i, (s, g) in enumerate(zip(starts, goals, strict=True)))
+              start_yaw_rad=float(y), waypoints_m=((float(g[0]), float(g[1]), float(g[2])),))
+        for i, (s, g, y) in enumerate(zip(starts, goals, yaws, strict=True)))
+
+
+def travel_yaw_rad(starts_xy: np.ndarray, goals_xy: np.ndarray) -> np.ndarray:
+    """(n,) the yaw that faces each drone along its straight line from start to goal (the heading its
+    observation is then expressed in: it flies it as the +x traverses the policy was trained on)."""
+    d = np.asarray(goals_xy, float)[:, 0:2] - np.asarray(starts_xy, float)[:, 0:2]
+    return np.arctan2(d[:, 1], d[:, 0])
 
 
 def _line(n: int, length_m: float) -> np.ndarray:
@@ -140,10 +149,20 @@ def make_scenario(name: str, n_drones: int | None = None, seed: int = 0, **kw) -
         U[0.35, 0.85] m (the paper prints "radius"; diameters > 0.75 do not fit a 1 m cell with the
         0.125 m clearance that gives the paper's minimum gap of 0.25 m, so they are capped).
     gap:  one quad flies x -2 -> +2 through a gap of gap_m (0.3) between two 0.3 m-radius cylinders.
+    These three fly at yaw 0 (the paper's +x headings). The three below are multi-heading: each drone
+    faces its line of travel (`travel_yaw_rad`), as the swap missions in `missions/` do.
     unilateral-swap: 4 quads on the corners of a 3 m square swap with the one directly across a
         wall of cylinders (0.2 m radius) at x = 0 with gaps of gap_m (0.5).
     bilateral-swap: 4 quads on the corners of a 3 m square swap along the diagonals through the same wall.
     high-conflict: 3 quads, one incoming (+x -> -x) vs two outgoing, around a triangle of cylinders.
+    circle-swap: 8 quads evenly on a circle of radius_m (3.0) at a random phase each fly to the antipodal
+        point, all head-on at the centre, through a random field of the paper's obstacles over the
+        central 4 x 4 m (the training scenario of head-on traffic; multi-heading).
+    wall-swap: 8 quads in two columns of 4 at x = -+d (d ~ U[1.2, 2.5] m) swap across a wall of cylinders at
+        x = 0 (radius ~ U[0.1, 0.25] m, gaps ~ U[0.4, 0.7] m, a random phase along y), head-on with the
+        drone straight across or diagonally across (50/50), in a room 1-2 m larger than the formation
+        (walls near the goals; the training scenario of the swap missions, whose geometries it does not
+        contain; multi-heading). Draws everything from `seed`.
     """
     if name not in SCENARIOS:
         raise SimulationError(f"unknown scenario {name!r}; expected one of {', '.join(SCENARIOS)}")
@@ -153,6 +172,7 @@ def make_scenario(name: str, n_drones: int | None = None, seed: int = 0, **kw) -
     room = tuple(kw.pop("room_size_m", (8.0, 8.0, 3.0)))
     density = float(kw.pop("density", 0.5))
     gap = kw.pop("gap_m", None)
+    radius = float(kw.pop("radius_m", 3.0))
     if kw:
         raise SimulationError(f"make_scenario({name!r}): unknown keywords {sorted(kw)}")
     obstacles: tuple[Cylinder, ...] = ()
@@ -189,6 +209,29 @@ def make_scenario(name: str, n_drones: int | None = None, seed: int = 0, **kw) -
         else:  # along the diagonals, head-on through the wall's centre
             goal_xy = -corners
         goals = np.concatenate([goal_xy, np.full((4, 1), h)], axis=1)
+    elif name == "circle-swap":
+        n = 8 if n_drones is None else int(n_drones)
+        angle = rng.uniform(0.0, 2 * np.pi) + 2 * np.pi * np.arange(n) / n
+        starts = radius * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+        goals = np.concatenate([-starts, np.full((n, 1), h)], axis=1)
+        random_obs = RandomObstacles(seed=int(rng.integers(2**31)), density=density, region_m=(4.0, 4.0),
+                                     diameter_range_m=(0.35, 0.85), clearance_m=0.125)
+    elif name == "wall-swap":
+        n = 8 if n_drones is None else int(n_drones)
+        if n % 2:
+            raise SimulationError(f"wall-swap flies pairs, got n_drones={n}")
+        half_x = rng.uniform(1.2, 2.5)
+        ys = (np.arange(n // 2) - (n // 2 - 1) / 2) * rng.uniform(0.8, 1.2) + rng.uniform(-0.15, 0.15, n // 2)
+        across = ys if rng.random() < 0.5 else ys[::-1]  # the drone straight across, or diagonally across
+        starts = np.concatenate([np.stack([np.full(n // 2, -half_x), ys], 1), np.stack([np.full(n // 2, half_x), ys], 1)])
+        goal_xy = np.concatenate([np.stack([np.full(n // 2, half_x), across], 1),
+                                  np.stack([np.full(n // 2, -half_x), across], 1)])
+        goals = np.concatenate([goal_xy, np.full((n, 1), h)], axis=1)
+        room = (2 * half_x + rng.uniform(1.0, 2.0), float(np.ptp(ys)) + rng.uniform(1.0, 2.0), 3.0)
+        r = rng.uniform(0.1, 0.25)
+        pitch = 2 * r + rng.uniform(0.4, 0.7)
+        wall_y = np.arange(-room[1] / 2 - pitch, room[1] / 2 + pitch, pitch) + rng.uniform(0.0, pitch)
+        obstacles = tuple(Cylinder(0.0, float(y), float(r)) for y in wall_y if abs(y) < room[1] / 2)
     else:  # high-conflict
         n = 3 if n_drones is None else int(n_drones)
         if n != 3:
@@ -196,8 +239,10 @@ def make_scenario(name: str, n_drones: int | None = None, seed: int = 0, **kw) -
         obstacles = (Cylinder(0.0, 0.6, 0.2), Cylinder(0.0, -0.6, 0.2), Cylinder(0.9, 0.0, 0.2))
         starts = np.array([[2.5, 0.0], [-2.5, 0.4], [-2.5, -0.4]])
         goals = np.array([[-2.5, 0.0, h], [2.5, 0.4, h], [2.5, -0.4, h]])
+    multi = ("unilateral-swap", "bilateral-swap", "high-conflict", "circle-swap", "wall-swap")
+    yaw = travel_yaw_rad(starts, goals) if name in multi else 0.0
     mission = Mission(
-        name=f"{name}-{seed}", fleet=_drones(starts, goals),
+        name=f"{name}-{seed}", fleet=_drones(starts, goals, yaw),
         world=World(room_size_m=room, obstacles=obstacles, random_obstacles=random_obs),
         trajectory=TrajectorySettings(speed_mps=speed, hover_before_s=0.0),
         description=f"generated scenario {name} (seed {seed})",

@@ -218,7 +218,7 @@ def _plain(x: Any) -> Any:
     return x
 
 
-SCENARIO_NAMES = ("straight-line", "swap-goal", "hover")
+SCENARIO_NAMES = ("straight-line", "swap-goal", "circle-swap", "wall-swap", "hover")
 LOSSES = ("mse", "mse-clip", "huber-clip")
 
 

@@ -29,7 +29,7 @@ def drone_waypoints(drone: Drone, takeoff_height_m: float) -> np.ndarray:
     proportion to the distance flown."""
     start = np.array([drone.start_m[0], drone.start_m[1], takeoff_height_m])
     points = np.vstack([start, np.asarray(drone.waypoints_m, dtype=float).reshape(-1, 3)])
-    goal_yaw = drone.start_yaw_rad if drone.goal_yaw_rad is None else drone.goal_yaw_rad
+    goal_yaw = drone.final_yaw_rad
     turn = float(wrap_angle_rad(goal_yaw - drone.start_yaw_rad))
     cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
     fraction = cumulative / cumulative[-1] if cumulative[-1] > 1e-9 else np.linspace(0.0, 1.0, len(points))
