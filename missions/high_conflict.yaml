@@ -21,7 +21,7 @@ world:
     - [-0.52, -0.3, 0.10]
     - [0.52, -0.3, 0.10]
 
-# The shipped LEARN policy (learn_hil/policies/default.pt) was trained on the paper's benchmark
-# headings (+x traverses) and does not yet fly this multi-heading swap (see README, Evaluation):
-# the SBC baseline flies it by default. Fly the policy with `--controller learn`.
+# The shipped LEARN policy flies this mission in its heading frame without a contact, but the incoming
+# drone stops about 0.11 m short of its goal 0.3 m from the wall (0.67 in sim by the paper's 0.1 m; README,
+# Evaluation). The SBC baseline flies it by default; fly the policy with `--controller learn`.
 policy: {controller: sbc, control_rate_hz: 100}

@@ -25,7 +25,7 @@ world:
     - [0.0, -1.10, 0.10]
     - [0.0, -1.60, 0.10]
 
-# The shipped LEARN policy (learn_hil/policies/default.pt) was trained on the paper's benchmark
-# headings (+x traverses) and does not yet fly this multi-heading swap (see README, Evaluation):
-# the SBC baseline flies it by default. Fly the policy with `--controller learn`.
+# The shipped LEARN policy flies this swap in its heading frame (each drone faces its line) but not yet
+# reliably: 0.40 in sim, the pairs touch as they pass (README, Evaluation). The SBC baseline flies it by
+# default; fly the policy with `--controller learn`.
 policy: {controller: sbc, control_rate_hz: 100}

@@ -830,3 +830,22 @@ def test_rollout_bench_flies_the_same_samples_both_ways():
     st = out["student"]  # and the one-process run once more with torch's module as the student (the baseline)
     assert st["kernel_s"] == out["sequential_s"] and st["torch_s"] > 0 and st["speedup"] == st["torch_s"] / st["kernel_s"]
     assert 0 < st["kernel_student_s"] < st["kernel_s"] and 0 < st["torch_student_s"] < st["torch_s"]
+
+
+def test_hover_worlds_near_walls_put_goals_close_to_walls_at_every_heading():
+    from learn_hil.mission import validate_mission
+    from learn_hil.train.rollout import hover_mission
+
+    rng = np.random.default_rng(0)
+    margins, yaws = [], []
+    for k in range(50):
+        m = hover_mission(8, rng, k, speed_mps=0.4, height_m=0.8, near_walls=True)
+        validate_mission(m)
+        wps = np.abs([w[:2] for d in m.fleet for w in d.waypoints_m])
+        margins.append(np.asarray(m.world.room_size_m[:2]) / 2 - wps.max(axis=0))
+        yaws += [d.start_yaw_rad for d in m.fleet]
+    margins = np.array(margins)
+    assert margins.min() >= 0.4 - 1e-9 and margins.max() <= 0.9 + 1e-9
+    assert np.ptp(yaws) > 5.5  # any heading
+    open_room = hover_mission(8, np.random.default_rng(0), 0, speed_mps=0.4, height_m=0.8)
+    assert open_room.world.room_size_m[0] == 10.4 and {d.start_yaw_rad for d in open_room.fleet} == {0.0}

@@ -125,6 +125,9 @@ class ScenarioConfig:
     # the paper's design always flies +x, and the policy's world-frame inputs would leave the
     # other headings (every swap mission has them) out of distribution
     random_heading: bool = True
+    # hover worlds in small rooms, each drone at a random yaw (train.rollout.hover_mission near_walls): goals near
+    # walls at every angle to the heading, which the paper's design (8 m rooms, yaw 0) never has
+    hover_near_walls: bool = False
 
 
 @dataclass

@@ -38,8 +38,11 @@ class RolloutBatch:
 
 
 def hover_mission(n_drones: int, rng: np.random.Generator, seed: int, *, speed_mps: float,
-                  height_m: float) -> Mission:
-    """Drones >= 2.4 m apart take small hops around their start: hover and short-range tracking."""
+                  height_m: float, near_walls: bool = False) -> Mission:
+    """Drones >= 2.4 m apart take small hops around their start: hover and short-range tracking.
+
+    near_walls: each drone at a random yaw, in a room whose walls are 0.4-0.9 m from the outermost waypoints (at
+    any angle to the drones' headings: the corners of a small lab)."""
     cols = 4
     rows = int(np.ceil(n_drones / cols))
     xs = (np.arange(cols) - (cols - 1) / 2) * 2.4
@@ -58,6 +61,11 @@ def hover_mission(n_drones: int, rng: np.random.Generator, seed: int, *, speed_m
                            start_yaw_rad=0.0, waypoints_m=tuple(wps)))
     rows_m = 2.4 * rows + 1.0
     room = (10.4, max(rows_m, 6.0), 3.0)
+    if near_walls:
+        yaw = rng.uniform(-np.pi, np.pi, len(fleet))
+        fleet = [dataclasses.replace(d, start_yaw_rad=float(y)) for d, y in zip(fleet, yaw, strict=True)]
+        extent = np.abs([w[:2] for d in fleet for w in d.waypoints_m]).max(axis=0)
+        room = (*(2 * (extent + rng.uniform(0.4, 0.9, 2))), 3.0)
     mission = Mission(name=f"hover-{seed}", fleet=tuple(fleet), world=World(room_size_m=room),
                       trajectory=TrajectorySettings(speed_mps=speed_mps, hover_before_s=0.0))
     return dataclasses.replace(mission, takeoff=dataclasses.replace(mission.takeoff, height_m=height_m))
@@ -70,7 +78,8 @@ def scenario_mission(name: str, n_drones: int, seed: int, rng: np.random.Generat
     speed = float(np.clip(rng.normal(sc.speed_mean_mps, sc.speed_std_mps), *sc.speed_range_mps))
     height = float(rng.uniform(*sc.height_range_m))
     if name == "hover":
-        return hover_mission(n_drones, rng, seed, speed_mps=min(speed, 0.5), height_m=height)
+        return hover_mission(n_drones, rng, seed, speed_mps=min(speed, 0.5), height_m=height,
+                             near_walls=sc.hover_near_walls)
     density = float(rng.uniform(*sc.density_range))
     mission = make_scenario(name, n_drones, seed=seed, height_m=height, speed_mps=speed, density=density)
     if sc.random_heading:
