@@ -7,10 +7,11 @@ One control step (`OnboardLoop.step(state13, goal13, now_ms)`), in this order:
    of this step. Before the first frame the ranges read TOF_MAX_RANGE_M (2.0 m) everywhere.
    A frame in millimetres goes through `tof_mm_to_m` (invalid zones -> 2.0 m, clip) and then
    `filter_tof(prev, new, tof_alpha)` (alpha = 1: off).
-2. Neighbors: the neighbor observation (12,) is recomputed, and e_n with it, only when the
-   table changed: a P2P packet arrived (`neighbor_update`, which goes to
-   `learn_hil.onboard.neighbors`), an entry aged out, the ablation flag toggled, or the caller
-   set the observation directly (`set_neighbor_obs`, what the simulator delivers). With
+2. Neighbors: the neighbor observation (12,) is recomputed (in the heading frame of the step's
+   goal yaw, `learn_hil.onboard.neighbors` rule 8), and e_n with it, only when the table
+   changed: a P2P packet arrived (`neighbor_update`, which goes to `learn_hil.onboard.neighbors`),
+   an entry aged out, the ablation flag toggled, or the caller set the observation directly
+   (`set_neighbor_obs`, what the simulator delivers). With
    `ablate_neighbors` the observation is the placeholder (dp = (5, 5, 5), dv = 0, twice).
 3. Stale ToF (no frame for more than `stale_ms`, 0 = never stale): mode MODE_STALE_HOLD; the
    goal is replaced by a hover at the position and goal yaw of the first stale step
