@@ -83,7 +83,8 @@ def simulate(mission: str, controller: str = "sbc", *, policy: Path | None = Non
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     @app.command("sim")
     def sim_cmd(mission: str = typer.Argument(..., help="mission YAML, or a scenario name (straight-line, "
-                                              "swap-goal, gap, unilateral-swap, bilateral-swap, high-conflict)"),
+                                              "swap-goal, gap, unilateral-swap, bilateral-swap, high-conflict, "
+                                              "circle-swap, wall-swap)"),
                 controller: str = typer.Option("sbc", help="sbc | tracking | learn"),
                 policy: Path | None = typer.Option(None, help="checkpoint for --controller learn"),
                 trials: int = typer.Option(1, help="independent worlds run in one batch (obstacles re-drawn)"),
