@@ -286,7 +286,6 @@ static void placeholder(float *slot6) {
   slot6[5] = 0.0f;
 }
 
-/* Drop entries not heard for neighbor_timeout_ms; returns 1 when one was dropped. */
 /* A world-frame vector u into the heading frame of a yaw with cosine c and sine sn: Rz(-yaw) u. */
 static void turnToHeading(float u[3], float c, float sn) {
   const float u0 = u[0];
@@ -294,6 +293,7 @@ static void turnToHeading(float u[3], float c, float sn) {
   u[1] = c * u[1] - sn * u0;
 }
 
+/* Drop entries not heard for neighbor_timeout_ms; returns 1 when one was dropped. */
 static int ageTable(learn_ctx_t *ctx, uint32_t now_ms) {
   int dropped = 0;
   for (int i = 0; i < LEARN_NEIGHBOR_TABLE_SIZE; i++) {

@@ -217,6 +217,7 @@ def radio_neighbors(
     pos, vel (W, N, 3) -> nbr_pos, nbr_vel (W, N, K, 3), mask (W, N, K), as `nearest_neighbors` returns
     them; one further than `sensing_range_m` is masked out."""
     from learn_hil.onboard import layout
+    from learn_hil.onboard.observation import heading_to_world
 
     k = config.neighbor_k
     if k > layout.NEIGHBOR_K:
@@ -224,11 +225,9 @@ def radio_neighbors(
                          "holds")
     obs = np.asarray(neighbor_obs, float).reshape(pos_m.shape[:2] + (layout.NEIGHBOR_K, layout.NEIGHBOR_FEATURES))
     dp, dv = obs[..., :k, 0:3], obs[..., :k, 3:6]
-    if heading_rad is not None and np.any(heading_rad):  # heading frame -> world: Rz(heading)
-        c = np.cos(heading_rad)[..., None]
-        s = np.sin(heading_rad)[..., None]
-        dp = np.stack([c * dp[..., 0] - s * dp[..., 1], s * dp[..., 0] + c * dp[..., 1], dp[..., 2]], axis=-1)
-        dv = np.stack([c * dv[..., 0] - s * dv[..., 1], s * dv[..., 0] + c * dv[..., 1], dv[..., 2]], axis=-1)
+    if heading_rad is not None and np.any(heading_rad):
+        dp = heading_to_world(dp, np.asarray(heading_rad)[..., None])
+        dv = heading_to_world(dv, np.asarray(heading_rad)[..., None])
     mask = (np.arange(k) < np.asarray(neighbor_count)[..., None]) & (np.linalg.norm(dp, axis=-1) <= config.sensing_range_m)
     nbr_pos = np.where(mask[..., None], pos_m[:, :, None, :] + dp, 1e3)
     nbr_vel = np.where(mask[..., None], vel_mps[:, :, None, :] + dv, 0.0)

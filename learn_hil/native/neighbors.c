@@ -5,6 +5,13 @@
  * Neighbor tables (onboard/neighbors.py, rules 1 and 4-7).
  * ------------------------------------------------------------------------------------------- */
 
+/* u (3,) into the heading frame of cosine c, sine sn: Rz(-heading) u (rule 8). */
+static void turnToHeading(double u[3], double c, double sn) {
+  const double u0 = u[0];
+  u[0] = c * u0 + sn * u[1];
+  u[1] = c * u[1] - sn * u0;
+}
+
 /* Rules 4-8 for the rows with select[b] != 0 (select NULL: every row): self_pos, self_vel (B, 3);
  * nbr_pos, nbr_vel (B, S, 3); valid (B, S) uint8; ids (B, S) int64, or (S,) when ids_per_row = 0;
  * heading (B,) the receiver's heading (goal yaw, rad), dp and dv turned by -heading before the clip
@@ -51,12 +58,9 @@ void nbrObservation(int32_t b, int32_t s, int32_t k_max, const double *self_pos,
           dp[a] = nbr_pos[3 * slot + a] - p0[a];
           dv[a] = nbr_vel[3 * slot + a] - v0[a];
         }
-        if (heading != NULL) { /* world -> heading frame: Rz(-heading) */
-          const double px = dp[0], vx = dv[0];
-          dp[0] = c * px + sn * dp[1];
-          dp[1] = c * dp[1] - sn * px;
-          dv[0] = c * vx + sn * dv[1];
-          dv[1] = c * dv[1] - sn * vx;
+        if (heading != NULL) {
+          turnToHeading(dp, c, sn);
+          turnToHeading(dv, c, sn);
         }
         for (int a = 0; a < 3; a++) {
           o[6 * q + a] = (float)clampD(dp[a], -pos_clip, pos_clip);

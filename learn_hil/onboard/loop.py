@@ -11,8 +11,8 @@ One control step (`OnboardLoop.step(state13, goal13, now_ms)`), in this order:
    goal yaw, `learn_hil.onboard.neighbors` rule 8), and e_n with it, only when the table
    changed: a P2P packet arrived (`neighbor_update`, which goes to `learn_hil.onboard.neighbors`),
    an entry aged out, the ablation flag toggled, or the caller set the observation directly
-   (`set_neighbor_obs`, what the simulator delivers). With
-   `ablate_neighbors` the observation is the placeholder (dp = (5, 5, 5), dv = 0, twice).
+   (`set_neighbor_obs`, what the simulator delivers). With `ablate_neighbors` the observation
+   is the placeholder (dp = (5, 5, 5), dv = 0, twice).
 3. Stale ToF (no frame for more than `stale_ms`, 0 = never stale): mode MODE_STALE_HOLD; the
    goal is replaced by a hover at the position and goal yaw of the first stale step
    (p_hold, v = a = omega = 0, yaw_hold) until a frame arrives; the last e_o stays in use.

@@ -153,6 +153,17 @@ def _clip_norm(d, max_norm: float, ops) -> Any:
     return d * scale[..., None]
 
 
+def _turn(u0, u1, u2, c, s) -> list:
+    """Components of a world vector turned into the heading frame of cosine c, sine s: Rz(-psi) u."""
+    return [c * u0 + s * u1, c * u1 - s * u0, u2]
+
+
+def heading_to_world(u: np.ndarray, heading_rad: np.ndarray) -> np.ndarray:
+    """Vectors u (..., 3) given in the heading frame of heading_rad (...) back in world axes: Rz(psi) u."""
+    c, s = np.cos(heading_rad), np.sin(heading_rad)
+    return np.stack(_turn(u[..., 0], u[..., 1], u[..., 2], c, -s), axis=-1)
+
+
 def _build(state13, goal13, neighbor_obs12, tof_m32, ops) -> Any:
     state = ops.f32(state13)
     goal = ops.f32(goal13)
@@ -166,16 +177,12 @@ def _build(state13, goal13, neighbor_obs12, tof_m32, ops) -> Any:
     yaw = goal[..., 12]
     c = ops.cos(yaw)
     s = ops.sin(yaw)
-
-    def turn(u0, u1, u2):  # world -> heading frame
-        return [c * u0 + s * u1, c * u1 - s * u0, u2]
-
     d = _clip_norm(state[..., 0:3] - goal[..., 0:3], layout.GOAL_POS_ERROR_CLIP_M, ops)
-    dp = ops.stack(turn(d[..., 0], d[..., 1], d[..., 2]))
+    dp = ops.stack(_turn(d[..., 0], d[..., 1], d[..., 2], c, s))
     v = state[..., 3:6] - goal[..., 3:6]
-    dv = ops.stack(turn(v[..., 0], v[..., 1], v[..., 2]))
+    dv = ops.stack(_turn(v[..., 0], v[..., 1], v[..., 2], c, s))
     rot = quat_to_rotation(state[..., 6:10], ops)
-    cols = [turn(rot[..., 0, j], rot[..., 1, j], rot[..., 2, j]) for j in range(3)]  # R_h by columns
+    cols = [_turn(rot[..., 0, j], rot[..., 1, j], rot[..., 2, j], c, s) for j in range(3)]  # R_h by columns
     dr = ops.stack([cols[j][i] - (1.0 if i == j else 0.0) for i in range(3) for j in range(3)])
     domega = state[..., 10:13] - goal[..., 9:12]
     tof_clipped = ops.clip(tof, 0.0, layout.TOF_MAX_RANGE_M)

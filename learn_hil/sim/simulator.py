@@ -96,6 +96,9 @@ class Simulator:
         self.trajectory_batch = TrajectoryBatch.stack(trajs)
         self.trajectory_duration_s = fleet_duration_s(self.missions, trajectories)
         self._goals = GoalCache(self.trajectory_batch, self.dt_s * self.control_every)
+        # a yaw polynomial anywhere (derivative-major rows, yaw the 4th axis): the radio then builds the neighbor
+        # observations in the drones' heading frames; at yaw 0 everywhere that is the world frame, skipped
+        self._yawed = bool(self.trajectory_batch.dcoeffs[:, :, 3::4].any())
         # world
         self.room_size_m = np.array([m.world.room_size_m for m in self.missions], dtype=float)
         xy, r, mask = obstacle_arrays(self.missions)
@@ -200,7 +203,7 @@ class Simulator:
             self._update_tof(first)
         est_pos = np.ascontiguousarray(self._estimate[..., 0:3])  # (once: the radio's kernels take them twice)
         est_vel = np.ascontiguousarray(self._estimate[..., 3:6])
-        self.neighbor_new = self.radio.update(self.t_s, est_pos, est_vel, self.goal[..., 12])
+        self.neighbor_new = self.radio.update(self.t_s, est_pos, est_vel, self.goal[..., 12] if self._yawed else None)
         if first:
             self.neighbor_new[:] = True
 

@@ -149,7 +149,7 @@ def make_scenario(name: str, n_drones: int | None = None, seed: int = 0, **kw) -
         U[0.35, 0.85] m (the paper prints "radius"; diameters > 0.75 do not fit a 1 m cell with the
         0.125 m clearance that gives the paper's minimum gap of 0.25 m, so they are capped).
     gap:  one quad flies x -2 -> +2 through a gap of gap_m (0.3) between two 0.3 m-radius cylinders.
-    These three fly at yaw 0 (the paper's +x headings). The three below are multi-heading: each drone
+    These three fly at yaw 0 (the paper's +x headings). The ones below are multi-heading: each drone
     faces its line of travel (`travel_yaw_rad`), as the swap missions in `missions/` do.
     unilateral-swap: 4 quads on the corners of a 3 m square swap with the one directly across a
         wall of cylinders (0.2 m radius) at x = 0 with gaps of gap_m (0.5).
@@ -239,8 +239,7 @@ def make_scenario(name: str, n_drones: int | None = None, seed: int = 0, **kw) -
         obstacles = (Cylinder(0.0, 0.6, 0.2), Cylinder(0.0, -0.6, 0.2), Cylinder(0.9, 0.0, 0.2))
         starts = np.array([[2.5, 0.0], [-2.5, 0.4], [-2.5, -0.4]])
         goals = np.array([[-2.5, 0.0, h], [2.5, 0.4, h], [2.5, -0.4, h]])
-    multi = ("unilateral-swap", "bilateral-swap", "high-conflict", "circle-swap", "wall-swap")
-    yaw = travel_yaw_rad(starts, goals) if name in multi else 0.0
+    yaw = 0.0 if name in ("straight-line", "swap-goal", "gap") else travel_yaw_rad(starts, goals)
     mission = Mission(
         name=f"{name}-{seed}", fleet=_drones(starts, goals, yaw),
         world=World(room_size_m=room, obstacles=obstacles, random_obstacles=random_obs),

@@ -122,8 +122,8 @@ class ScenarioConfig:
     height_range_m: tuple[float, float] = (0.5, 1.0)
     density_range: tuple[float, float] = (0.1, 1.0)
     # turn each paper-scenario world by a random multiple of 90 deg (sim.world.rotate_mission):
-    # the paper's design always flies +x, and the policy's world-frame inputs would leave the
-    # other headings (every swap mission has them) out of distribution
+    # the paper's design always flies +x; turned worlds fly other headings at yaw 0 (in the heading
+    # frame a drone then sees its goal off its nose, unlike a drone facing its line of travel)
     random_heading: bool = True
     # hover worlds in small rooms, each drone at a random yaw (train.rollout.hover_mission near_walls): goals near
     # walls at every angle to the heading, which the paper's design (8 m rooms, yaw 0) never has
