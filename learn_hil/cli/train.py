@@ -55,13 +55,14 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                   json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
                   show_config: bool = typer.Option(False, "--show-config",
                                                    help="print the resolved recipe (base: chain merged) and exit"),
-                  resume: bool = typer.Option(False, "--resume", help="a chain recipe: keep the legs --out already "
-                                              "holds from the same recipes, train the rest")) -> None:
+                  resume: bool = typer.Option(False, "--resume", help="a chain or soup recipe: keep the legs or "
+                                              "members --out already holds from the same recipes, train the rest")) -> None:
         """Train: rollouts, checkpoints every iteration (out/*.pt, best.pt), curves in out/curves.csv."""
         from tqdm import tqdm
 
         from learn_hil.train.chain import read_chain
         from learn_hil.train.config import TrainConfigError, load_config, with_seed
+        from learn_hil.train.soup import read_soup
         from learn_hil.train.trainer import default_workers, train
 
         if device is not None and device not in ("cpu", "cuda"):
@@ -75,8 +76,13 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                          workers=workers, fit_threads=fit_threads, json=json, show_config=show_config,
                          resume=resume)
             return
+        if read_soup(config) is not None:
+            _train_soup(config, out, device=device, seed=seed, seed_offset=seed_offset, no_eval=no_eval,
+                        workers=workers, fit_threads=fit_threads, json=json, show_config=show_config, resume=resume)
+            return
         if resume:
-            raise TrainConfigError(f"--resume: {config} is not a chain recipe; only a chain's finished legs are kept")
+            raise TrainConfigError(f"--resume: {config} is not a chain or soup recipe; only their finished legs or "
+                                   "members are kept")
         cfg = with_seed(load_config(config), seed, seed_offset, named=f"--seed/--seed-offset: {config}")
         if show_config:
             print(cfg.to_yaml(), end="")
@@ -154,6 +160,58 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
             print(f"leg {leg['leg']} {Path(leg['recipe']).name}: from {leg['start']}{same}{carried} -> {leg['hash']} "
                   f"in {leg['minutes']:.1f} min")
         print(f"done in {result['minutes']:.1f} min -> {result.get('average')} (hash {result.get('hash')})")
+
+    def _train_soup(config: Path, out: Path, *, device: str | None, seed: int | None, seed_offset: int,
+                    no_eval: bool, workers: int | None, fit_threads: int | None, json: bool, show_config: bool,
+                    resume: bool) -> None:
+        """`learn-hil train SOUP`: every member of a soup recipe, then the mean of their weights
+        (`learn_hil/train/soup.py`)."""
+        from tqdm import tqdm
+
+        from learn_hil.train.config import TrainConfigError
+        from learn_hil.train.soup import load_soup, train_soup
+        from learn_hil.train.trainer import default_workers
+
+        if seed is not None:
+            raise TrainConfigError(f"--seed: {config} is a soup recipe; each member's recipe sets its seed "
+                                   "(--seed-offset K adds K to every member's)")
+        members, configs = load_soup(config, seed_offset)
+        if show_config:
+            for k, (member, cfg) in enumerate(zip(members, configs, strict=True), start=1):
+                start = "" if member.start is None else f" (from member {member.start}'s average)"
+                print(f"# member {k}: {cfg.source_path}{start}")
+                print(cfg.to_yaml(), end="")
+            return
+        bar = tqdm(total=sum(map(_iterations, configs)), desc="soup", unit="it", disable=json, dynamic_ncols=True)
+
+        def progress(member: int, event: str, record: dict) -> None:
+            if event == "kept":
+                bar.update(_iterations(configs[member - 1]))
+                bar.write(f"[member {member}] kept from {out}: {record['hash']}")
+                return
+            _show(bar, event, record, f"member {member} ")
+
+        try:
+            result = train_soup(config, out, device=device, progress=progress, evaluate=not no_eval,
+                                workers=default_workers() if workers is None else workers, fit_threads=fit_threads,
+                                resume=resume, seed_offset=seed_offset)
+        except KeyboardInterrupt:
+            bar.close()
+            again = f" --seed-offset {seed_offset}" if seed_offset else ""
+            print(f"learn-hil: interrupted; `learn-hil train {config} --out {out}{again} --resume` keeps the finished "
+                  "members and goes on", file=sys.stderr)
+            raise typer.Exit(130) from None
+        bar.close()
+        if json:
+            print_json(result)
+            return
+        for m in result["members"]:
+            same = {True: " (the recipe's warm start, bit for bit)", False: f" (its recipe names "
+                    f"{m['recipe_start_hash']})"}.get(m.get("same_as_recipe"), "")
+            print(f"member {m['member']} {Path(m['recipe']).name}: from {m['start']}{same} -> {m['hash']} "
+                  f"in {m['minutes']:.1f} min")
+        print(f"done in {result['minutes']:.1f} min -> {result['average']} (the mean of "
+              f"{len(result['members'])} members' weights, hash {result['hash']})")
 
     @bench.command("fit")
     def bench_fit(steps: int = typer.Option(40, help="minibatches of the shipped recipe's batch size"),
