@@ -74,12 +74,18 @@ def test_every_committed_training_config_loads_and_its_warm_start_is_committed(c
     from learn_hil.policy.checkpoint import load_checkpoint
     from learn_hil.train.chain import load_chain, read_chain
     from learn_hil.train.config import load_config, resolve_init_checkpoint
+    from learn_hil.train.soup import load_soup, read_soup
 
     recipe = read_chain(config)
     if recipe is not None:  # a chain recipe: its legs are committed recipes, each checked here by itself
         legs = recipe.legs
         assert all(leg.is_file() and leg.parent == config.parent for leg in legs), f"{config.name}: {legs}"
         load_chain(config)
+        return
+    members = read_soup(config)
+    if members is not None:  # a soup recipe: likewise its members
+        assert all(m.recipe.is_file() and m.recipe.parent == config.parent for m in members), f"{config.name}"
+        load_soup(config)
         return
     cfg = load_config(config)
     if cfg.init_checkpoint is None:

@@ -850,34 +850,3 @@ def test_hover_worlds_near_walls_put_goals_close_to_walls_at_every_heading():
     open_room = hover_mission(8, np.random.default_rng(0), 0, speed_mps=0.4, height_m=0.8)
     assert open_room.world.room_size_m[0] == 10.4 and {d.start_yaw_rad for d in open_room.fleet} == {0.0}
 
-
-def test_every_committed_recipe_loads_with_the_warm_starts_it_names():
-    """Every recipe, chain and soup in learn_hil/policies/ resolves, and each warm start it trains from is committed
-    with the hash it names: a recipe there can be run as it stands."""
-    from learn_hil.policy.checkpoint import DEFAULT_POLICY_FILE, read_checkpoint
-    from learn_hil.train.chain import load_chain, read_chain
-    from learn_hil.train.config import resolve_init_checkpoint
-    from learn_hil.train.soup import load_soup, read_soup
-
-    recipes = sorted(DEFAULT_POLICY_FILE.parent.glob("*_train.yaml"))
-    assert len(recipes) > 100
-    kinds = {"chain": 0, "soup": 0, "recipe": 0}
-    starts = []  # the configs that train from the init_checkpoint they name
-    for path in recipes:
-        if read_chain(path) is not None:
-            starts.append(load_chain(path)[0])  # later legs start from the leg before
-            kinds["chain"] += 1
-        elif read_soup(path) is not None:
-            members, configs = load_soup(path)
-            starts += [cfg for member, cfg in zip(members, configs, strict=True) if member.start is None]
-            kinds["soup"] += 1
-        else:
-            starts.append(load_config(path))
-            kinds["recipe"] += 1
-    assert all(kinds.values()), kinds
-    hashes: dict[Path, str] = {}
-    for cfg in starts:
-        if cfg.init_checkpoint is not None and cfg.init_checkpoint_hash is not None:
-            init = resolve_init_checkpoint(cfg)
-            hashes.setdefault(init, read_checkpoint(init)["hash"])
-            assert hashes[init] == cfg.init_checkpoint_hash, cfg.source_path
