@@ -109,3 +109,35 @@ def test_cli_trains_a_soup_and_shows_its_members(tmp_path, capsys, monkeypatch):
     assert f"member 1 base.yaml: from scratch -> {members[0]['hash']}" in out
     assert f"member 2 leg_a.yaml: from {members[0]['hash']} (its recipe names 0badcafe) -> {members[1]['hash']}" in out
     assert f"the mean of 3 members' weights, hash {record['hash']})" in out
+
+
+def test_cli_ctrl_c_in_a_soup_exits_130_and_resume_keeps_the_finished_members(tmp_path, capsys, monkeypatch):
+    import functools
+
+    import learn_hil.train.soup as soup
+    from learn_hil.cli import main
+
+    _write(tmp_path)
+    real = functools.partial(soup.train_soup, max_steps=30)
+
+    def stopped_in_member_2(*args, progress, **kwargs):
+        def stop(k, event, record):
+            if k == 2:
+                raise KeyboardInterrupt
+            progress(k, event, record)
+        return real(*args, progress=stop, **kwargs)
+
+    args = ["train", str(tmp_path / "soup.yaml"), "--out", str(tmp_path / "out"), "--no-eval", "--workers", "1"]
+    monkeypatch.setattr(soup, "train_soup", stopped_in_member_2)
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    assert exc.value.code == 130
+    err = capsys.readouterr().err
+    assert f"interrupted; `learn-hil train {tmp_path / 'soup.yaml'} --out {tmp_path / 'out'} --resume`" in err
+    first = json.loads((tmp_path / "out" / "soup.json").read_text())["members"]
+    assert [m["member"] for m in first] == [1]
+    monkeypatch.setattr(soup, "train_soup", real)
+    main(args + ["--resume"])
+    out = capsys.readouterr().out
+    assert f"[member 1] kept from {tmp_path / 'out'}: {first[0]['hash']}" in out
+    assert len(json.loads((tmp_path / "out" / "soup.json").read_text())["members"]) == 3

@@ -39,6 +39,36 @@ def _show(bar, event: str, record: dict, label: str = "") -> None:
               f"t={record.get('elapsed_total_s', 0):.0f}s")
 
 
+def _same_as_recipe(record: dict) -> str:
+    """A chain leg's or soup member's start, against the warm start its recipe names."""
+    return {True: " (the recipe's warm start, bit for bit)",
+            False: f" (its recipe names {record.get('recipe_start_hash')})"}.get(record.get("same_as_recipe"), "")
+
+
+def _train_parts(run, configs: list, *, part: str, desc: str, out: Path, json: bool, interrupted) -> dict:
+    """`run(progress)` (`train_chain` or `train_soup`) under one progress bar over its parts' recipes `configs`
+    (`part` names one: leg, member); Ctrl-C prints what `interrupted()` says and exits 130."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=sum(map(_iterations, configs)), desc=desc, unit="it", disable=json, dynamic_ncols=True)
+
+    def progress(k: int, event: str, record: dict) -> None:
+        if event == "kept":
+            bar.update(_iterations(configs[k - 1]))
+            bar.write(f"[{part} {k}] kept from {out}: {record['hash']}")
+            return
+        _show(bar, event, record, f"{part} {k} ")
+
+    try:
+        result = run(progress)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"learn-hil: {interrupted()}", file=sys.stderr)
+        raise typer.Exit(130) from None
+    bar.close()
+    return result
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     @app.command("train")
     def train_cmd(config: Path = typer.Argument(..., help="training config YAML (see learn_hil/policies/default_train.yaml)"),
@@ -111,7 +141,6 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                      workers: int | None, fit_threads: int | None, json: bool, show_config: bool,
                      resume: bool) -> None:
         """`learn-hil train CHAIN`: every leg of a chain recipe (`learn_hil/train/chain.py`)."""
-        from tqdm import tqdm
 
         from learn_hil.train.chain import load_chain, train_chain
         from learn_hil.train.config import TrainConfigError
@@ -126,34 +155,24 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                 print(f"# leg {k}: {cfg.source_path}")
                 print(cfg.to_yaml(), end="")
             return
-        bar = tqdm(total=sum(map(_iterations, legs)), desc="chain", unit="it", disable=json, dynamic_ncols=True)
+        again = f" --seed-offset {seed_offset}" if seed_offset else ""
 
-        def progress(leg: int, event: str, record: dict) -> None:
-            if event == "kept":
-                bar.update(_iterations(legs[leg - 1]))
-                bar.write(f"[leg {leg}] kept from {out}: {record['hash']}")
-                return
-            _show(bar, event, record, f"leg {leg} ")
-
-        try:
-            result = train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
-                                 workers=default_workers() if workers is None else workers, fit_threads=fit_threads,
-                                 resume=resume, seed_offset=seed_offset)
-        except KeyboardInterrupt:
-            bar.close()
+        def interrupted() -> str:
             done = out / "chain.json"  # written after every leg
             leg = len(json_lib.loads(done.read_text())["legs"]) + 1 if done.is_file() else 1
-            again = f" --seed-offset {seed_offset}" if seed_offset else ""
-            print(f"learn-hil: interrupted in leg {leg}; `learn-hil train {config} --out {out}{again} --resume` keeps "
-                  "the legs before it and goes on", file=sys.stderr)
-            raise typer.Exit(130) from None
-        bar.close()
+            return (f"interrupted in leg {leg}; `learn-hil train {config} --out {out}{again} --resume` keeps the legs "
+                    "before it and goes on")
+
+        result = _train_parts(
+            lambda progress: train_chain(config, out, device=device, progress=progress, evaluate=not no_eval,
+                                         workers=default_workers() if workers is None else workers,
+                                         fit_threads=fit_threads, resume=resume, seed_offset=seed_offset),
+            legs, part="leg", desc="chain", out=out, json=json, interrupted=interrupted)
         if json:
             print_json(result)
             return
         for leg in result["legs"]:
-            same = {True: " (the recipe's warm start, bit for bit)", False: f" (its recipe names "
-                    f"{leg['recipe_start_hash']})"}.get(leg.get("same_as_recipe"), "")
+            same = _same_as_recipe(leg)
             carried = [f"{leg['carried_samples']} carried samples"] if leg["carried_samples"] else []
             carried += ["the carried optimiser"] if leg.get("carried_optimizer") else []
             carried = f" with {' and '.join(carried)}" if carried else ""
@@ -166,7 +185,6 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                     resume: bool) -> None:
         """`learn-hil train SOUP`: every member of a soup recipe, then the mean of their weights
         (`learn_hil/train/soup.py`)."""
-        from tqdm import tqdm
 
         from learn_hil.train.config import TrainConfigError
         from learn_hil.train.soup import load_soup, train_soup
@@ -182,33 +200,19 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
                 print(f"# member {k}: {cfg.source_path}{start}")
                 print(cfg.to_yaml(), end="")
             return
-        bar = tqdm(total=sum(map(_iterations, configs)), desc="soup", unit="it", disable=json, dynamic_ncols=True)
-
-        def progress(member: int, event: str, record: dict) -> None:
-            if event == "kept":
-                bar.update(_iterations(configs[member - 1]))
-                bar.write(f"[member {member}] kept from {out}: {record['hash']}")
-                return
-            _show(bar, event, record, f"member {member} ")
-
-        try:
-            result = train_soup(config, out, device=device, progress=progress, evaluate=not no_eval,
-                                workers=default_workers() if workers is None else workers, fit_threads=fit_threads,
-                                resume=resume, seed_offset=seed_offset)
-        except KeyboardInterrupt:
-            bar.close()
-            again = f" --seed-offset {seed_offset}" if seed_offset else ""
-            print(f"learn-hil: interrupted; `learn-hil train {config} --out {out}{again} --resume` keeps the finished "
-                  "members and goes on", file=sys.stderr)
-            raise typer.Exit(130) from None
-        bar.close()
+        again = f" --seed-offset {seed_offset}" if seed_offset else ""
+        result = _train_parts(
+            lambda progress: train_soup(config, out, device=device, progress=progress, evaluate=not no_eval,
+                                        workers=default_workers() if workers is None else workers,
+                                        fit_threads=fit_threads, resume=resume, seed_offset=seed_offset),
+            configs, part="member", desc="soup", out=out, json=json,
+            interrupted=lambda: (f"interrupted; `learn-hil train {config} --out {out}{again} --resume` keeps the "
+                                 "finished members and goes on"))
         if json:
             print_json(result)
             return
         for m in result["members"]:
-            same = {True: " (the recipe's warm start, bit for bit)", False: f" (its recipe names "
-                    f"{m['recipe_start_hash']})"}.get(m.get("same_as_recipe"), "")
-            print(f"member {m['member']} {Path(m['recipe']).name}: from {m['start']}{same} -> {m['hash']} "
+            print(f"member {m['member']} {Path(m['recipe']).name}: from {m['start']}{_same_as_recipe(m)} -> {m['hash']} "
                   f"in {m['minutes']:.1f} min")
         print(f"done in {result['minutes']:.1f} min -> {result['average']} (the mean of "
               f"{len(result['members'])} members' weights, hash {result['hash']})")

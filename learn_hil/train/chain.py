@@ -63,18 +63,26 @@ def carries_dataset(carry: bool | tuple[int, ...] | list[int], leg: int) -> bool
 CARRY_KEYS = ("carry_dataset", "carry_optimizer")  # a chain recipe's switches, besides `chain:`
 
 
-def read_chain(path: str | Path) -> ChainRecipe | None:
-    """The chain recipe at `path`, or None when `path` is an ordinary recipe. Raises TrainConfigError."""
+def recipe_mapping(path: str | Path, key: str) -> dict | None:
+    """The YAML mapping at `path` when it holds `key` (a chain's `chain:`, a soup's `soup:`), else None: a missing
+    file, a syntax error or an ordinary recipe is left to `load_config`, which names the problem."""
     import yaml
 
     path = Path(path)
     if not path.is_file():
-        return None  # load_config names the missing file
+        return None
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError:
-        return None  # load_config reports the syntax error
-    if not isinstance(data, dict) or "chain" not in data:
+        return None
+    return data if isinstance(data, dict) and key in data else None
+
+
+def read_chain(path: str | Path) -> ChainRecipe | None:
+    """The chain recipe at `path`, or None when `path` is an ordinary recipe. Raises TrainConfigError."""
+    path = Path(path)
+    data = recipe_mapping(path, "chain")
+    if data is None:
         return None
     extra = sorted(set(data) - {"chain", *CARRY_KEYS})
     if extra:

@@ -26,7 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from learn_hil.train.chain import recipe_digest
+from learn_hil.train.chain import recipe_digest, recipe_mapping
 from learn_hil.train.config import TrainConfig, TrainConfigError, load_config, with_seed
 
 
@@ -38,16 +38,9 @@ class Member:
 
 def read_soup(path: str | Path) -> list[Member] | None:
     """The members of the soup recipe at `path`, or None when `path` is not one. Raises TrainConfigError."""
-    import yaml
-
     path = Path(path)
-    if not path.is_file():
-        return None  # load_config names the missing file
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError:
-        return None  # load_config reports the syntax error
-    if not isinstance(data, dict) or "soup" not in data:
+    data = recipe_mapping(path, "soup")
+    if data is None:
         return None
     extra = sorted(set(data) - {"soup"})
     if extra:
